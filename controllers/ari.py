@@ -1,0 +1,72 @@
+"""All of ARI's controllers together, updated once per control period."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from controllers.actuators import AriActuators
+from controllers.diff_drive import DiffDriveController, WheelOdometry
+from controllers.head import HeadController
+from controllers.limits import JointLimits
+from controllers.play_motion import Motion, MotionPlayer
+from controllers.trajectory import JointTrajectoryController
+from models.ari_v1 import ARM_LEFT_JOINTS, ARM_RIGHT_JOINTS, HAND_JOINTS, HEAD_JOINTS
+from sim.simulation import Simulation
+
+ARM_GROUP = ARM_LEFT_JOINTS + ARM_RIGHT_JOINTS + HAND_JOINTS
+
+
+class AriController:
+    """Base (diff drive + odometry), arms and hands, head, and an optional play_motion motion.
+
+    `step()` runs one control period: controllers compute references, the actuators write them
+    through the limit guard, the simulation advances `substeps` physics steps, odometry integrates.
+    """
+
+    def __init__(self, sim: Simulation) -> None:
+        self.sim = sim
+        model, dt = sim.model, sim.control_dt_s
+        self.actuators = AriActuators(model, sim.index, dt)
+        self.arms = JointTrajectoryController(JointLimits.for_joints(ARM_GROUP, model), dt)
+        self.head = HeadController(JointTrajectoryController(JointLimits.for_joints(HEAD_JOINTS, model), dt))
+        self.base = DiffDriveController(dt)
+        self.odometry = WheelOdometry()
+        names = sim.index.arm_head.names
+        self._arm_columns = np.array([names.index(n) for n in ARM_GROUP])
+        self._head_columns = np.array([names.index(n) for n in HEAD_JOINTS])
+        self.player: MotionPlayer | None = None
+        self.reference = np.zeros(len(names))  # last safe joint reference written [rad]
+        self.reset()
+
+    def reset(self) -> None:
+        """Hold the current pose, base still, odometry at the robot's planar pose."""
+        data = self.sim.data
+        q = self.sim.index.arm_head.positions(data)
+        self.actuators.reset(data)
+        self.arms.reset(q[self._arm_columns])
+        self.head.trajectory.reset(q[self._head_columns])
+        self.base.reset()
+        self.odometry.reset(self.sim.index.wheels.positions(data), np.array(self.sim.index.base_pose(data)))
+        self.player = None
+        self.reference = q
+
+    def play(self, motion: Motion) -> MotionPlayer:
+        """Start playing a motion on the arms, hands and head."""
+        self.player = MotionPlayer(motion, [self.arms, self.head.trajectory])
+        return self.player
+
+    def step(self) -> None:
+        """One control period."""
+        if self.player is not None:
+            self.player.before_control_step()
+        arms = self.arms.update()
+        head = self.head.trajectory.update()
+        q_ref = np.empty(len(self.reference))
+        qd_ref = np.empty(len(self.reference))
+        q_ref[self._arm_columns], qd_ref[self._arm_columns] = arms.position, arms.velocity
+        q_ref[self._head_columns], qd_ref[self._head_columns] = head.position, head.velocity
+        data = self.sim.data
+        self.reference = self.actuators.command_joints(data, q_ref, qd_ref)
+        self.actuators.command_wheels(data, self.base.update())
+        self.sim.step_control_period()
+        self.odometry.update(self.sim.index.wheels.positions(data))

@@ -1,0 +1,76 @@
+"""Stepping ARI's physics: a control step is a whole number of physics steps, and divergence is loud."""
+
+from __future__ import annotations
+
+import mujoco
+import numpy as np
+
+from sim.errors import ConfigError, SimulationDivergedError
+from sim.robot import AriIndex, reset_to_home
+
+_WARNING_MEANING = {
+    mujoco.mjtWarning.mjWARN_INERTIA: "a body's inertia is invalid",
+    mujoco.mjtWarning.mjWARN_CONTACTFULL: "the contact buffer is full",
+    mujoco.mjtWarning.mjWARN_CNSTRFULL: "the constraint buffer is full",
+    mujoco.mjtWarning.mjWARN_BADQPOS: "qpos became non-finite or huge: the simulation diverged",
+    mujoco.mjtWarning.mjWARN_BADQVEL: "qvel became non-finite or huge: the simulation diverged",
+    mujoco.mjtWarning.mjWARN_BADQACC: "qacc became non-finite or huge: the simulation diverged",
+    mujoco.mjtWarning.mjWARN_BADCTRL: "a control input was non-finite or huge",
+}
+
+
+def control_substeps(physics_dt_s: float, control_dt_s: float) -> int:
+    """Physics steps per control step; the control period must be a whole multiple of the physics step."""
+    if physics_dt_s <= 0 or control_dt_s <= 0:
+        raise ConfigError(f"time steps must be positive, got physics {physics_dt_s} s and control {control_dt_s} s")
+    ratio = control_dt_s / physics_dt_s
+    substeps = round(ratio)
+    if substeps < 1 or abs(ratio - substeps) > 1e-9 * ratio:
+        raise ConfigError(
+            f"control period {control_dt_s} s is not a whole multiple of the physics step {physics_dt_s} s"
+        )
+    return substeps
+
+
+class Simulation:
+    """A MuJoCo model and its data, stepped in control periods, with warnings turned into errors."""
+
+    def __init__(self, model: mujoco.MjModel, *, control_dt_s: float = 0.01) -> None:
+        self.model = model
+        self.data = mujoco.MjData(model)
+        self.control_dt_s = control_dt_s
+        self.substeps = control_substeps(model.opt.timestep, control_dt_s)
+        self.index = AriIndex.build(model)
+        self._warnings_seen = np.zeros(len(self.data.warning), dtype=int)
+        self.reset()
+
+    def reset(self) -> None:
+        """Back to the home keyframe, warning counters cleared."""
+        reset_to_home(self.model, self.data)
+        self._warnings_seen[:] = [w.number for w in self.data.warning]
+
+    @property
+    def time_s(self) -> float:
+        """Simulated time [s]."""
+        return float(self.data.time)
+
+    def step_control_period(self) -> None:
+        """Advance one control period (`substeps` physics steps) with the ctrl already written."""
+        for _ in range(self.substeps):
+            mujoco.mj_step(self.model, self.data)
+        self.raise_on_warning()
+
+    def raise_on_warning(self) -> None:
+        """Raise SimulationDivergedError if MuJoCo has issued any warning since the last check."""
+        counts = np.array([w.number for w in self.data.warning])
+        new = np.flatnonzero(counts > self._warnings_seen)
+        self._warnings_seen[:] = counts
+        if new.size:
+            said = "; ".join(
+                f"{mujoco.mjtWarning(int(i)).name}: {_WARNING_MEANING[mujoco.mjtWarning(int(i))]}"
+                f" (info {self.data.warning[i].lastinfo})"
+                for i in new
+            )
+            raise SimulationDivergedError(
+                f"MuJoCo warning at t = {self.data.time:.3f} s: {said}; the state is kept for inspection, not reset"
+            )

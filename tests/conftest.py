@@ -1,0 +1,58 @@
+"""Shared fixtures: compiled models, and the fact files of ../shared when they are there."""
+
+from __future__ import annotations
+
+import os
+
+os.environ.setdefault("MUJOCO_GL", "egl")  # before MuJoCo is imported by any test module
+
+from pathlib import Path
+
+import mujoco
+import pytest
+import yaml
+
+from models import ARI_XML, SCENE_XML
+from sim.robot import load_model
+from sim.simulation import Simulation
+
+SHARED_ARI = Path(__file__).resolve().parents[1].parent / "shared" / "ari"
+FIXTURES = Path(__file__).resolve().parent / "fixtures"
+
+
+def shared_file(name: str) -> Path:
+    """A file of ../shared/ari, or skip the test when the shared folder is absent."""
+    path = SHARED_ARI / name
+    if not path.is_file():
+        pytest.skip(f"{path} is not available")
+    return path
+
+
+@pytest.fixture(scope="session")
+def facts() -> dict:
+    """ARI v1 fact table (../shared/ari/ari_v1_facts.yaml)."""
+    return yaml.safe_load(shared_file("ari_v1_facts.yaml").read_text())
+
+
+@pytest.fixture(scope="session")
+def pal_motions_file() -> Path:
+    """PAL's play_motion library for ARI v1."""
+    return shared_file("ari_v1_motions.yaml")
+
+
+@pytest.fixture(scope="session")
+def robot_model() -> mujoco.MjModel:
+    """ari.xml alone (no floor)."""
+    return load_model(ARI_XML)
+
+
+@pytest.fixture
+def scene_model() -> mujoco.MjModel:
+    """scene.xml, fresh for each test (tests may change model options)."""
+    return load_model(SCENE_XML)
+
+
+@pytest.fixture
+def sim(scene_model: mujoco.MjModel) -> Simulation:
+    """A simulation of scene.xml at the home keyframe, 100 Hz control."""
+    return Simulation(scene_model, control_dt_s=0.01)

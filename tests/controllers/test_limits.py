@@ -1,0 +1,95 @@
+"""The limit guard: nothing outside the position limits, nothing too fast, nothing non-finite."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from controllers.actuators import AriActuators
+from controllers.limits import JointLimits, LimitGuard, safe_wheel_velocities
+from models import ari_v1
+from sim.robot import load_model
+from sim.simulation import Simulation
+
+LIMITS = JointLimits.for_joints(ari_v1.POSITION_JOINTS)
+DT = 0.01
+hostile = st.one_of(
+    st.floats(allow_nan=True, allow_infinity=True),
+    st.floats(min_value=-1e6, max_value=1e6),
+    st.sampled_from([np.nan, np.inf, -np.inf, 1e300, -1e300, 0.0]),
+)
+hostile_vectors = st.lists(hostile, min_size=len(LIMITS.names), max_size=len(LIMITS.names))
+
+
+@settings(max_examples=200, deadline=None)
+@given(st.lists(st.tuples(hostile_vectors, hostile_vectors), min_size=1, max_size=20))
+def test_guard_output_is_always_safe(commands):
+    guard = LimitGuard(LIMITS, DT)
+    guard.reset(ari_v1_home())
+    previous = ari_v1_home()
+    for q_ref, qd_ref in commands:
+        q, qd = guard.filter(np.array(q_ref), np.array(qd_ref))
+        assert np.isfinite(q).all() and np.isfinite(qd).all()
+        assert np.all(q >= LIMITS.lower) and np.all(q <= LIMITS.upper)
+        assert np.all(np.abs(q - previous) <= LIMITS.velocity * DT + 1e-12)
+        assert np.all(np.abs(qd) <= LIMITS.velocity)
+        previous = q
+
+
+_SIM = Simulation(load_model(), control_dt_s=DT)
+_ACTUATORS = AriActuators(_SIM.model, _SIM.index, DT)
+
+
+@settings(max_examples=100, deadline=None)
+@given(hostile_vectors, hostile_vectors, st.lists(hostile, min_size=2, max_size=2))
+def test_controls_written_to_mujoco_stay_inside_the_ranges(q_ref, qd_ref, wheels):
+    data = _SIM.data
+    _ACTUATORS.reset(data)
+    _ACTUATORS.command_joints(data, np.array(q_ref), np.array(qd_ref))
+    _ACTUATORS.command_wheels(data, np.array(wheels))
+    ctrl = data.ctrl
+    assert np.isfinite(ctrl).all()
+    low, high = _SIM.model.actuator_ctrlrange.T
+    assert np.all(ctrl >= low) and np.all(ctrl <= high)
+
+
+def test_non_finite_entries_hold_the_last_safe_value():
+    guard = LimitGuard(LIMITS, DT)
+    guard.reset(ari_v1_home())
+    q, qd = guard.filter(np.full(len(LIMITS.names), np.nan), np.full(len(LIMITS.names), np.inf))
+    np.testing.assert_allclose(q, ari_v1_home())
+    np.testing.assert_allclose(qd, 0.0)
+
+
+def test_huge_jump_is_rate_limited():
+    guard = LimitGuard(LIMITS, DT)
+    guard.reset(ari_v1_home())
+    q, _ = guard.filter(LIMITS.upper + 10.0, np.zeros(len(LIMITS.names)))
+    np.testing.assert_allclose(q, np.minimum(ari_v1_home() + LIMITS.velocity * DT, LIMITS.upper))
+
+
+def test_wheel_velocities_are_finite_and_clamped():
+    np.testing.assert_allclose(safe_wheel_velocities(np.array([np.nan, 100.0])), [0.0, 8.0])
+
+
+def test_soft_bounds_and_violations():
+    lower, _ = LIMITS.soft_bounds()
+    head = LIMITS.names.index("head_1_joint")
+    hand = LIMITS.names.index("hand_left_fingers_joint")
+    assert lower[head] == pytest.approx(LIMITS.lower[head] + 0.07)
+    assert lower[hand] == LIMITS.lower[hand]  # hands close fully
+    q = ari_v1_home()
+    q[head] = 2.0
+    found = LIMITS.violations(q)
+    assert len(found) == 1 and "head_1_joint" in found[0]
+
+
+def test_unknown_joint_is_named():
+    with pytest.raises(KeyError, match="arm_left_5_joint"):
+        JointLimits.for_joints(["arm_left_5_joint"])
+
+
+def ari_v1_home() -> np.ndarray:
+    return np.array([ari_v1.HOME_POSITIONS_RAD[n] for n in ari_v1.POSITION_JOINTS])

@@ -1,0 +1,87 @@
+"""ruckig trajectories: reach the target, synchronised, within every limit, inside the soft bounds."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from controllers.head import HeadController
+from controllers.limits import JointLimits
+from controllers.trajectory import JointTrajectoryController
+from models import ari_v1
+
+DT = 0.002
+ARM = ari_v1.ARM_LEFT_JOINTS + ari_v1.ARM_RIGHT_JOINTS + ari_v1.HEAD_JOINTS
+
+
+def _run(controller, seconds):
+    samples = []
+    for _ in range(round(seconds / DT)):
+        samples.append(controller.update())
+    q = np.array([s.position for s in samples])
+    return samples, q
+
+
+def test_reaches_target_synchronised_within_limits():
+    limits = JointLimits.for_joints(ARM)
+    controller = JointTrajectoryController(limits, DT)
+    start = np.array([ari_v1.HOME_POSITIONS_RAD[n] for n in ARM])
+    controller.reset(start)
+    target = start + np.linspace(-0.5, 0.8, len(ARM))
+    target = controller.set_position_target(target)
+    samples, q = _run(controller, 4.0)
+    np.testing.assert_allclose(q[-1], target, atol=1e-9)
+    finished = next(i for i, s in enumerate(samples) if s.finished)
+    moved = np.abs(q - target) > 1e-6
+    last_motion = [np.flatnonzero(moved[:, j]).max() for j in range(len(ARM)) if moved[:, j].any()]
+    assert max(last_motion) - min(last_motion) <= 1  # every joint arrives in the same tick
+    assert finished >= max(last_motion)
+    velocity = np.diff(q, axis=0) / DT
+    acceleration = np.diff(velocity, axis=0) / DT
+    jerk = np.diff(acceleration, axis=0) / DT
+    assert np.all(np.abs(velocity) <= limits.velocity * ari_v1.TRAJECTORY_VELOCITY_FRACTION + 1e-6)
+    assert np.all(np.abs(acceleration) <= limits.acceleration * 1.01)
+    assert np.all(np.abs(jerk) <= limits.jerk * 1.01)
+
+
+def test_targets_are_clamped_into_the_soft_limits():
+    limits = JointLimits.for_joints(ari_v1.HEAD_JOINTS)
+    controller = JointTrajectoryController(limits, DT)
+    controller.reset(np.zeros(2))
+    target = controller.set_position_target(np.array([5.0, -5.0]))
+    np.testing.assert_allclose(target, [limits.upper[0] - 0.07, limits.lower[1] + 0.07])
+    _, q = _run(controller, 3.0)
+    assert np.all(q >= limits.lower) and np.all(q <= limits.upper)
+
+
+def test_target_velocity_that_would_overshoot_a_limit_is_dropped():
+    limits = JointLimits.for_joints(ari_v1.HEAD_JOINTS)
+    controller = JointTrajectoryController(limits, DT)
+    controller.reset(np.zeros(2))
+    soft_upper = controller.soft_upper[0]
+    controller.set_position_target(np.array([soft_upper, 0.0]), np.array([2.5, 0.0]))
+    _, q = _run(controller, 2.0)
+    assert q[:, 0].max() <= limits.upper[0]
+
+
+def test_minimum_duration_stretches_the_motion():
+    controller = JointTrajectoryController(JointLimits.for_joints(ari_v1.HEAD_JOINTS), DT)
+    controller.reset(np.zeros(2))
+    controller.set_position_target(np.array([0.1, 0.0]), min_duration_s=1.5)
+    samples, _ = _run(controller, 2.0)
+    finished = next(i for i, s in enumerate(samples) if s.finished)
+    assert abs((finished + 1) * DT - 1.5) <= DT
+
+
+def test_head_velocity_commands_stop_inside_the_limits():
+    limits = JointLimits.for_joints(ari_v1.HEAD_JOINTS)
+    head = HeadController(JointTrajectoryController(limits, DT))
+    head.trajectory.reset(np.zeros(2))
+    head.move(10.0, -10.0)  # clamped to the velocity limits
+    _, q = _run(head.trajectory, 3.0)
+    assert np.all(q >= limits.lower) and np.all(q <= limits.upper)
+    assert q[-1, 0] > limits.upper[0] - 0.1 and q[-1, 1] < limits.lower[1] + 0.1  # got there
+    speed = np.abs(np.diff(q, axis=0) / DT)
+    assert np.all(speed <= limits.velocity + 1e-6)
+    head.look(0.0, 0.0)
+    _, q = _run(head.trajectory, 3.0)
+    np.testing.assert_allclose(q[-1], [0.0, 0.0], atol=1e-9)

@@ -1,0 +1,71 @@
+"""The ari-twin command line: info, export-urdf, play-motion videos, errors."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+
+import imageio.v3 as iio
+import pytest
+
+from sim.cli import main
+from tests.conftest import FIXTURES
+
+
+def test_info_json_lists_joints_actuators_sensors_cameras_sites(capsys):
+    assert main(["info", "--json"]) == 0
+    info = json.loads(capsys.readouterr().out)
+    names = {j["name"] for j in info["joints"]}
+    assert {"head_1_joint", "arm_right_4_joint", "wheel_left_joint"} <= names
+    assert len(info["actuators"]) == 14
+    assert "head_front_camera" in info["cameras"] and "front_three_quarter" in info["cameras"]
+    assert {"front_fisheye_camera", "arm_left_tool"} <= set(info["sites"])
+    assert "head_1_joint_pos" in info["sensors"]
+
+
+def test_export_urdf(tmp_path, capsys):
+    out = tmp_path / "nested" / "ari.urdf"
+    assert main(["export-urdf", str(out)]) == 0
+    assert out.read_text().startswith("<?xml")
+
+
+def test_play_motion_writes_an_mp4_with_the_requested_frames(tmp_path):
+    out = tmp_path / "close.mp4"
+    args = ["play-motion", "close_hands", "--motions", str(FIXTURES / "motions.yaml"), "--video", str(out)]
+    assert main([*args, "--width", "160", "--height", "120", "--fps", "10"]) == 0
+    frames = list(iio.imiter(out))
+    assert len(frames) == int((2.0 + 2 * 0.5) * 10) + 1
+    assert frames[0].shape == (120, 160, 3)
+
+
+@pytest.mark.parametrize(
+    ("args", "message"),
+    [
+        (["play-motion", "nope", "--motions", str(FIXTURES / "motions.yaml"), "--video", "x.mp4"], "no motion named"),
+        (["play-motion", "close_hands", "--motions", str(FIXTURES / "motions.yaml"), "--video", "x.avi"], ".mp4"),
+        (
+            [
+                "play-motion",
+                "close_hands",
+                "--motions",
+                str(FIXTURES / "motions.yaml"),
+                "--video",
+                "x.mp4",
+                "--camera",
+                "nope",
+            ],
+            "unknown camera 'nope'",
+        ),
+    ],
+)
+def test_bad_requests_fail_with_a_message_and_leave_no_file(tmp_path, monkeypatch, capsys, args, message):
+    monkeypatch.chdir(tmp_path)
+    assert main(args) == 2
+    assert message in capsys.readouterr().err
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_console_script_runs_in_a_subprocess():
+    result = subprocess.run([sys.executable, "-m", "sim.cli", "info"], capture_output=True, text=True, check=True)
+    assert "head_2_joint" in result.stdout
