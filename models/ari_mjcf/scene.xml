@@ -24,6 +24,6 @@
     <!-- Observer cameras, both following the robot (trackcom): a three-quarter front view aimed at
          (-0.2, 0, 0.8), ARI's mid-torso, and a side view. -->
     <camera name="front_three_quarter" mode="trackcom" pos="2.0 -1.5 1.45" xyaxes="0.563 0.826 0 -0.196 0.134 0.971"/>
-    <camera name="side" mode="trackcom" pos="-0.2 -3.0 0.9" xyaxes="1 0 0 0 0.033 0.999"/>
+    <camera name="side" mode="trackcom" pos="-0.2 -2.6 0.9" xyaxes="1 0 0 0 0.038 0.999"/>
   </worldbody>
 </mujoco>

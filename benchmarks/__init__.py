@@ -1,0 +1,1 @@
+"""Speed measurements; results are recorded in BENCHMARKS.md."""

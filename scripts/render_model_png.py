@@ -1,0 +1,22 @@
+"""Render models/ari_mjcf/ari.png: ARI at home from the two observer cameras of scene.xml (full quality)."""
+
+import os
+
+os.environ.setdefault("MUJOCO_GL", "egl")
+
+import imageio.v2 as imageio
+import mujoco
+import numpy as np
+
+from models import ARI_MJCF_DIR
+from sim.atomic import atomic_output
+from sim.robot import load_model, reset_to_home
+from sim.video import OffscreenRenderer
+
+model = load_model()
+data = mujoco.MjData(model)
+reset_to_home(model, data)
+renderer = OffscreenRenderer(model, 640, 480, "full")
+image = np.hstack([renderer.render(data, "front_three_quarter"), renderer.render(data, "side")])
+with atomic_output(ARI_MJCF_DIR / "ari.png") as tmp:
+    imageio.imwrite(tmp, image)
