@@ -85,3 +85,14 @@ def test_head_velocity_commands_stop_inside_the_limits():
     head.look(0.0, 0.0)
     _, q = _run(head.trajectory, 3.0)
     np.testing.assert_allclose(q[-1], [0.0, 0.0], atol=1e-9)
+
+
+def test_head_look_moves_the_simulated_head(sim):
+    from controllers.ari import AriController
+
+    ari = AriController(sim)
+    target = ari.head.look(0.5, 0.2)
+    for _ in range(200):
+        ari.step()
+    head = [sim.index.arm_head.names.index(n) for n in ari_v1.HEAD_JOINTS]
+    np.testing.assert_allclose(sim.index.arm_head.positions(sim.data)[head], target, atol=0.005)
