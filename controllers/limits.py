@@ -16,7 +16,7 @@ from models.ari_v1 import (
     WHEEL_VELOCITY_MAX_RAD_S,
     joint_family,
 )
-from sim.errors import ModelError
+from sim.errors import ConfigError, ModelError
 
 
 @dataclass(frozen=True)
@@ -35,7 +35,7 @@ class JointLimits:
         """Limits from models.ari_v1; with a model, position limits come from the compiled model."""
         unknown = [n for n in names if n not in JOINT_LIMITS]
         if unknown:
-            raise KeyError(f"unknown joint(s) {unknown}; valid: {sorted(JOINT_LIMITS)}")
+            raise ConfigError(f"unknown joint(s) {unknown}; valid: {sorted(JOINT_LIMITS)}")
         lower = np.array([JOINT_LIMITS[n].lower_rad for n in names])
         upper = np.array([JOINT_LIMITS[n].upper_rad for n in names])
         if model is not None:

@@ -1,4 +1,4 @@
-"""The `ari-twin` command line: info, play-motion, export-urdf, demo."""
+"""The `ari-twin` command line: info, play-motion, export-urdf, retarget, check-limits, demo."""
 
 from __future__ import annotations
 
@@ -12,7 +12,12 @@ import mujoco
 import numpy as np
 
 from controllers.ari import AriController
+from controllers.joint_trajectory import save_trajectory
 from controllers.play_motion import Motion, load_motions
+from gesture_retarget.limit_check import check_trajectory, load_any_trajectories, violations_json, violations_table
+from gesture_retarget.pose_format import load_poses
+from gesture_retarget.retarget import retarget
+from gesture_retarget.video import render_retarget_video
 from models import SCENE_XML
 from models.ari_v1 import CAMERA_RATE_HZ, JOINT_LIMITS
 from sim.errors import AriTwinError
@@ -97,6 +102,29 @@ def render_motions(
         renderer.close()
 
 
+def _retarget(args: argparse.Namespace) -> int:
+    poses = load_poses(args.poses, args.fps)
+    result = retarget(poses, load_model(SCENE_XML), progress=True)
+    save_trajectory(args.out, result.trajectory)
+    summary = result.summary()
+    print(
+        f"wrote {args.out}: {summary['frames']} frames, {summary['duration_s']:.2f} s; bone direction error median "
+        f"{summary['median_bone_error_deg']:.2f} deg, max {summary['max_bone_error_deg']:.2f} deg; a limit was active "
+        f"in {100 * summary['frames_with_limit_active']:.1f} % of frames"
+    )
+    if args.video:
+        video, rms = render_retarget_video(poses, result.trajectory, args.video)
+        print(f"wrote {video}: ARI tracked the trajectory with RMS error {rms:.4f} rad")
+    return 0
+
+
+def _check_limits(args: argparse.Namespace) -> int:
+    trajectories = load_any_trajectories(args.trajectory)
+    results = {name: check_trajectory(trajectory) for name, trajectory in trajectories.items()}
+    print(json.dumps(violations_json(results), indent=2) if args.json else violations_table(results))
+    return 0 if not any(results.values()) else 1
+
+
 def _load_named(path: Path, names: Sequence[str]) -> list[Motion]:
     library = load_motions(path)
     unknown = [n for n in names if n not in library]
@@ -126,6 +154,16 @@ def build_parser() -> argparse.ArgumentParser:
     _video_arguments(play)
     urdf = commands.add_parser("export-urdf", help="write ARI as URDF (primitive geometry)")
     urdf.add_argument("out", type=Path)
+    retarget = commands.add_parser("retarget", help="retarget a pose sequence (T, 9, 3) onto ARI's arms and head")
+    retarget.add_argument("poses", type=Path, help=".npy, .npz or .json pose sequence")
+    retarget.add_argument("--out", type=Path, required=True, help="output joint trajectory .npz")
+    retarget.add_argument("--video", type=Path, default=None, help="side-by-side .mp4 of the input and ARI")
+    retarget.add_argument("--fps", type=float, default=None, help="frame rate of the poses (default: file's, or 15)")
+    check = commands.add_parser(
+        "check-limits", help="check a trajectory (.npz or play_motion .yaml) against ARI's limits"
+    )
+    check.add_argument("trajectory", type=Path)
+    check.add_argument("--json", action="store_true", help="print JSON")
     demo = commands.add_parser("demo", help="a video of ARI performing PAL's motions")
     demo.add_argument("--out", type=Path, default=Path("ari_demo.mp4"))
     _video_arguments(demo)
@@ -133,7 +171,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """Entry point; returns the exit status (2 with a one-line message on a known error)."""
+    """Entry point; returns the exit status: 0 ok, 1 limits violated (check-limits), 2 bad input (one-line message)."""
     args = build_parser().parse_args(argv)
     try:
         if args.command == "info":
@@ -141,6 +179,10 @@ def main(argv: Sequence[str] | None = None) -> int:
             print(json.dumps(info, indent=2)) if args.json else _print_info(info)
         elif args.command == "export-urdf":
             print(f"wrote {write_urdf(load_model(SCENE_XML), args.out)}")
+        elif args.command == "retarget":
+            return _retarget(args)
+        elif args.command == "check-limits":
+            return _check_limits(args)
         else:
             if args.command == "play-motion":
                 motions = _load_named(args.motions or default_motions_path(), [args.name])

@@ -21,9 +21,10 @@
     <light name="key" pos="1.5 -1.5 3.5" dir="-0.4 0.4 -1" directional="false" castshadow="true" diffuse="0.7 0.7 0.7"/>
     <light name="fill" pos="-2 2 3" dir="0.5 -0.5 -1" castshadow="false" diffuse="0.35 0.35 0.35"/>
     <geom name="floor" type="plane" size="0 0 0.05" material="floor"/>
-    <!-- Observer cameras, both following the robot (trackcom): a three-quarter front view aimed at
-         (-0.2, 0, 0.8), ARI's mid-torso, and a side view. -->
+    <!-- Observer cameras, all following the robot (trackcom): a three-quarter front view aimed at
+         (-0.2, 0, 0.8), ARI's mid-torso, a straight front view (for gestures), and a side view. -->
     <camera name="front_three_quarter" mode="trackcom" pos="2.0 -1.5 1.45" xyaxes="0.563 0.826 0 -0.196 0.134 0.971"/>
+    <camera name="front" mode="trackcom" pos="2.2 0 1.15" xyaxes="0 1 0 -0.1 0 1"/>
     <camera name="side" mode="trackcom" pos="-0.2 -2.6 0.9" xyaxes="1 0 0 0 0.038 0.999"/>
   </worldbody>
 </mujoco>

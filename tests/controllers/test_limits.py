@@ -10,6 +10,7 @@ from hypothesis import strategies as st
 from controllers.actuators import AriActuators
 from controllers.limits import JointLimits, LimitGuard, safe_wheel_velocities
 from models import ari_v1
+from sim.errors import ConfigError
 from sim.robot import load_model
 from sim.simulation import Simulation
 
@@ -87,7 +88,7 @@ def test_soft_bounds_and_violations():
 
 
 def test_unknown_joint_is_named():
-    with pytest.raises(KeyError, match="arm_left_5_joint"):
+    with pytest.raises(ConfigError, match="arm_left_5_joint"):
         JointLimits.for_joints(["arm_left_5_joint"])
 
 

@@ -1,0 +1,124 @@
+"""Per-frame inverse kinematics: ARI's arm and head bones follow a person's bone directions.
+
+For each frame, Gauss-Newton on
+
+    sum_b |d_b(q) - d*_b|^2 + w_prev |q - q_prev|^2 + w_home |q - q_home|^2
+
+over the 10 arm and head joints, each step a bound-constrained QP: the joints stay inside their soft
+position limits (hard constraints) and within velocity_limit / fps of the previous frame. Matched
+bones: thorax->nose, nose->head top, and each arm's upper arm and forearm. Warm-started from the
+previous frame.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import NamedTuple
+
+import mujoco
+import numpy as np
+
+from controllers.limits import JointLimits
+from gesture_retarget.ari_skeleton import R_ARI_PERSON, RETARGET_JOINTS, AriSkeleton
+from gesture_retarget.box_qp import solve_box_qp
+from gesture_retarget.pose_format import BONES
+
+MATCHED_BONES = (1, 2, 4, 5, 7, 8)  # indices into BONES
+_BOUND_TOLERANCE = 1e-9
+
+
+@dataclass(frozen=True, kw_only=True)
+class IKSettings:
+    """Weights of the regularisers (per rad^2, against squared direction error) and solver settings.
+
+    The weights are small: the arms' weakest direction (shoulder yaw against upper-arm roll) has a
+    squared singular value of only about 0.03-0.08, and a larger weight holds it at the previous
+    frame (measured: round-trip joint RMS 0.075 rad at weight 0.02, 0.022 rad at 0.001).
+    """
+
+    previous_weight: float = 0.001
+    home_weight: float = 0.0001
+    iterations: int = 10
+    step_tolerance_rad: float = 1e-5
+
+
+class FrameResult(NamedTuple):
+    """One solved frame: joint angles (10,) [rad], bone direction error (6,) [deg], a limit was active."""
+
+    q: np.ndarray
+    residual_deg: np.ndarray
+    limit_active: bool
+
+
+def body_frame_directions(directions: np.ndarray) -> np.ndarray:
+    """Bone directions (9, 3) re-expressed in the person's own torso frame (person axes).
+
+    The torso frame: up along spine->thorax, right from the left to the right shoulder (made
+    orthogonal to up), forward = right x down. A person who turns or leans is retargeted as if
+    facing ARI's forward, upright.
+    """
+    up = directions[0]
+    shoulders = BONES[6][2] * directions[6] - BONES[3][2] * directions[3]  # thorax->R minus thorax->L
+    right = shoulders - (shoulders @ up) * up
+    norm = np.linalg.norm(right)
+    right = np.array([1.0, 0.0, 0.0]) if norm < 1e-9 else right / norm
+    down = -up
+    forward = np.cross(right, down)
+    torso = np.column_stack([right, down, forward])  # person axes of the torso frame
+    return directions @ torso
+
+
+class RetargetIK:
+    """Solves ARI's 10 arm and head joints frame by frame."""
+
+    def __init__(self, model: mujoco.MjModel, settings: IKSettings | None = None) -> None:
+        self.settings = settings or IKSettings()
+        self.skeleton = AriSkeleton(model)
+        self.limits = JointLimits.for_joints(RETARGET_JOINTS, model)
+        self.lower, self.upper = self.limits.soft_bounds()
+
+    def targets_in_ari(self, directions: np.ndarray) -> np.ndarray:
+        """The matched bones' target directions (6, 3) in base_footprint, from a person's frame (9, 3)."""
+        return body_frame_directions(directions)[list(MATCHED_BONES)] @ R_ARI_PERSON.T
+
+    def bone_errors_deg(self, q: np.ndarray, targets: np.ndarray) -> np.ndarray:
+        """Angle [deg] between ARI's matched bones at q and the targets (6, 3)."""
+        achieved = self._directions(q)[0]
+        cosine = np.clip(np.sum(achieved * targets, axis=1), -1.0, 1.0)
+        return np.degrees(np.arccos(cosine))
+
+    def _directions(self, q: np.ndarray, with_jacobian: bool = False) -> tuple[np.ndarray, np.ndarray | None]:
+        points, jacobians = self.skeleton.points(q, with_jacobians=with_jacobian)
+        directions, rows = [], []
+        for b in MATCHED_BONES:
+            parent, child, _ = BONES[b]
+            vector = points[child] - points[parent]
+            length = np.linalg.norm(vector)
+            d = vector / length
+            directions.append(d)
+            if jacobians is not None:
+                rows.append((np.eye(3) - np.outer(d, d)) / length @ (jacobians[child] - jacobians[parent]))
+        return np.array(directions), (np.vstack(rows) if rows else None)
+
+    def solve(self, directions: np.ndarray, q_previous: np.ndarray, dt_s: float) -> FrameResult:
+        """Joint angles for one person frame (9, 3), starting from and staying near q_previous (10,)."""
+        s = self.settings
+        targets = self.targets_in_ari(directions)
+        q_previous = np.clip(q_previous, self.lower, self.upper)
+        step_limit = self.limits.velocity * dt_s
+        lower = np.maximum(self.lower, q_previous - step_limit)
+        upper = np.minimum(self.upper, q_previous + step_limit)
+        q = q_previous.copy()
+        home = self.skeleton.home
+        regular = s.previous_weight + s.home_weight
+        for _ in range(s.iterations):
+            achieved, jacobian = self._directions(q, with_jacobian=True)
+            residual = (achieved - targets).ravel()
+            hessian = jacobian.T @ jacobian + regular * np.eye(len(q))
+            gradient = jacobian.T @ residual + s.previous_weight * (q - q_previous) + s.home_weight * (q - home)
+            step, _ = solve_box_qp(hessian, gradient, lower - q, upper - q)
+            q = np.clip(q + step, lower, upper)
+            if np.abs(step).max() < s.step_tolerance_rad:
+                break
+        at_bound = (q <= lower + _BOUND_TOLERANCE) | (q >= upper - _BOUND_TOLERANCE)
+        return FrameResult(q, self.bone_errors_deg(q, targets), bool(at_bound.any()))

@@ -1,0 +1,59 @@
+"""From a person's pose sequence to a joint trajectory ARI can perform: IK per frame, then ruckig smoothing."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+from tqdm import tqdm
+
+from controllers.joint_trajectory import JointTrajectory
+from gesture_retarget.ik import IKSettings, RetargetIK
+from gesture_retarget.pose_format import PoseSequence
+from gesture_retarget.smoothing import smooth_frames
+
+
+@dataclass(frozen=True)
+class RetargetResult:
+    """Frames (T, 10) [rad] from IK, their residuals (T, 6) [deg] and limit flags (T,), and the smoothed trajectory."""
+
+    frames: np.ndarray
+    residual_deg: np.ndarray
+    limit_active: np.ndarray
+    trajectory: JointTrajectory
+
+    def summary(self) -> dict:
+        """Median and largest bone direction error [deg], share of frames with a limit active."""
+        return {
+            "frames": len(self.frames),
+            "median_bone_error_deg": float(np.median(self.residual_deg)),
+            "max_bone_error_deg": float(self.residual_deg.max()),
+            "frames_with_limit_active": float(self.limit_active.mean()),
+            "duration_s": self.trajectory.duration_s,
+        }
+
+
+def retarget(
+    poses: PoseSequence,
+    model: mujoco.MjModel,
+    *,
+    settings: IKSettings | None = None,
+    start: np.ndarray | None = None,
+    progress: bool = False,
+    ik: RetargetIK | None = None,
+) -> RetargetResult:
+    """Retarget poses onto ARI's arms and head; the IK starts from `start` (default: the home pose)."""
+    ik = ik or RetargetIK(model, settings)
+    q = ik.skeleton.home.copy() if start is None else np.asarray(start, float)
+    frames, residuals, limited = [], [], []
+    dt = 1.0 / poses.fps
+    for directions in tqdm(poses.directions, desc="retarget", unit="frame", disable=not progress):
+        result = ik.solve(directions, q, dt)
+        q = result.q
+        frames.append(q)
+        residuals.append(result.residual_deg)
+        limited.append(result.limit_active)
+    frames_array = np.array(frames)
+    trajectory = smooth_frames(frames_array, poses.fps, ik.limits)
+    return RetargetResult(frames_array, np.array(residuals), np.array(limited), trajectory)

@@ -1,0 +1,122 @@
+"""Retargeting IK: Jacobians, round trips of ARI's own poses, and safety on hostile input."""
+
+from __future__ import annotations
+
+import numpy as np
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from hypothesis.extra.numpy import arrays
+
+from controllers.play_motion import load_motions
+from gesture_retarget.ari_skeleton import R_ARI_PERSON, RETARGET_JOINTS
+from gesture_retarget.ik import body_frame_directions
+from gesture_retarget.limit_check import motion_trajectory
+from gesture_retarget.pose_format import PoseSequence
+from gesture_retarget.retarget import retarget
+from models.ari_v1 import HOME_POSITIONS_RAD
+from sim.robot import load_model
+from tests.gesture_retarget.conftest import smooth_random_joint_frames
+
+FPS = 15.0
+
+
+def test_direction_jacobian_matches_finite_differences(ik):
+    rng = np.random.default_rng(0)
+    for _ in range(5):
+        q = rng.uniform(ik.lower, ik.upper)
+        _, jacobian = ik._directions(q, with_jacobian=True)
+        numeric = np.zeros_like(jacobian)
+        for j in range(len(q)):
+            step = np.zeros_like(q)
+            step[j] = 1e-6
+            plus, _ = ik._directions(q + step)
+            minus, _ = ik._directions(q - step)
+            numeric[:, j] = (plus - minus).ravel() / 2e-6
+        np.testing.assert_allclose(jacobian, numeric, atol=1e-6)
+
+
+def test_body_frame_undoes_a_turned_and_leaning_person(ik):
+    directions = ik.skeleton.bone_directions(ik.skeleton.home)
+    angle = 0.7
+    turn = np.array([[np.cos(angle), 0, np.sin(angle)], [0, 1, 0], [-np.sin(angle), 0, np.cos(angle)]])  # about y
+    np.testing.assert_allclose(
+        body_frame_directions(directions @ turn.T), body_frame_directions(directions), atol=1e-12
+    )
+
+
+def _round_trip(ik, joint_frames):
+    poses = PoseSequence(np.array([ik.skeleton.bone_directions(q) for q in joint_frames]), FPS)
+    result = retarget(poses, load_model(), ik=ik, start=joint_frames[0])
+    return result, np.sqrt(np.mean((result.frames - joint_frames) ** 2))
+
+
+def _pal_joint_frames(motion):
+    trajectory = motion_trajectory(motion, FPS)
+    return np.array(
+        [
+            [
+                q[trajectory.joint_names.index(j)] if j in trajectory.joint_names else HOME_POSITIONS_RAD[j]
+                for j in RETARGET_JOINTS
+            ]
+            for q in trajectory.q
+        ]
+    )
+
+
+def test_pal_motions_come_back(ik, pal_motions_file):
+    for motion in load_motions(pal_motions_file).values():
+        if len(motion.times_s) < 2:
+            continue
+        frames = np.clip(_pal_joint_frames(motion), ik.lower, ik.upper)
+        result, rms = _round_trip(ik, frames)
+        assert rms < 0.05, f"{motion.name}: joint RMS {rms:.4f} rad"
+        assert np.median(result.residual_deg) < 3.0, motion.name
+
+
+def test_random_smooth_trajectories_come_back(ik):
+    rng = np.random.default_rng(1)
+    for _ in range(3):
+        result, rms = _round_trip(ik, smooth_random_joint_frames(ik, rng))
+        assert rms < 0.05
+        assert np.median(result.residual_deg) < 3.0
+
+
+unit_vectors = arrays(np.float64, (9, 3), elements=st.floats(-1, 1)).filter(
+    lambda a: np.all(np.linalg.norm(a, axis=1) > 0.1)
+)
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.lists(unit_vectors, min_size=1, max_size=12), st.booleans())
+def test_hostile_sequences_never_leave_the_limits(ik, raw_frames, behind_the_back):
+    frames = np.array([f / np.linalg.norm(f, axis=1, keepdims=True) for f in raw_frames])
+    if behind_the_back:  # arms pointing backwards and up: unreachable for ARI
+        frames[:, [4, 5, 7, 8]] = np.array([0.0, -0.6, -0.8])
+    frames = np.concatenate([frames, frames[-1:].repeat(2, axis=0)])  # frozen frames at the end
+    q = ik.skeleton.home.copy()
+    for directions in frames:
+        result = ik.solve(directions, q, 1 / FPS)
+        assert np.all(result.q >= ik.limits.lower) and np.all(result.q <= ik.limits.upper)
+        assert np.all(np.abs(result.q - np.clip(q, ik.lower, ik.upper)) <= ik.limits.velocity / FPS + 1e-9)
+        assert np.isfinite(result.residual_deg).all()
+        q = result.q
+
+
+def test_unreachable_pose_gives_the_closest_reachable_one(ik):
+    reach_back = ik.skeleton.bone_directions(ik.skeleton.home)
+    reach_back[[4, 5]] = [0.0, 0.0, -1.0]  # left arm straight backwards
+    q = ik.skeleton.home.copy()
+    for _ in range(40):
+        result = ik.solve(reach_back, q, 1 / FPS)
+        q = result.q
+    assert result.limit_active
+    target = ik.targets_in_ari(reach_back)[2]  # left upper arm, in ARI's frame
+    achieved = ik._directions(q)[0][2]
+    home = ik._directions(ik.skeleton.home)[0][2]
+    assert achieved @ target > home @ target  # moved toward the target as far as the limits allow
+
+
+def test_axis_convention_forward_is_ari_x():
+    np.testing.assert_allclose(np.array([0.0, 0.0, 1.0]) @ R_ARI_PERSON.T, [1.0, 0.0, 0.0])  # forward
+    np.testing.assert_allclose(np.array([1.0, 0.0, 0.0]) @ R_ARI_PERSON.T, [0.0, -1.0, 0.0])  # right = -y
+    np.testing.assert_allclose(np.array([0.0, 1.0, 0.0]) @ R_ARI_PERSON.T, [0.0, 0.0, -1.0])  # down = -z
