@@ -23,6 +23,8 @@ test: $(STAMP)
 
 bench: $(STAMP)
 	$(PY) -m benchmarks.run_all
+	$(PY) -m benchmarks.foundation_accuracy
+	$(PY) -m benchmarks.gesture_retarget
 
 clean:
 	rm -rf $(VENV) build *.egg-info

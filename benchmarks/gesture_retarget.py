@@ -21,6 +21,7 @@ from gesture_retarget.ik import RetargetIK
 from gesture_retarget.limit_check import check_trajectory, motion_trajectory
 from gesture_retarget.pose_format import POSE_FPS, PoseSequence
 from gesture_retarget.retarget import retarget
+from gesture_retarget.smoothing import smooth_frames
 from models import ari_v1
 from sim.atomic import atomic_output
 from sim.motion_library import pal_motions_path
@@ -88,6 +89,16 @@ def ik_speed(ik: RetargetIK, frames: np.ndarray, repeats: int = 3) -> float:
     return float(np.median(rates))
 
 
+def smoothing_cycle_us(ik: RetargetIK, frames: np.ndarray, repeats: int = 3) -> float:
+    """ruckig smoothing cost per 150 Hz control cycle [us], replanning at every frame boundary included."""
+    times = []
+    for _ in range(repeats):
+        start = time.perf_counter()
+        trajectory = smooth_frames(frames, POSE_FPS, ik.limits)
+        times.append((time.perf_counter() - start) / len(trajectory.t))
+    return float(np.median(times)) * 1e6
+
+
 def main() -> None:
     """Run the round trips and the speed measurement; write the results file."""
     model = load_model()
@@ -99,6 +110,7 @@ def main() -> None:
         cases.update({f"pal_{name}": frames for name, frames in pal_frames(str(pal)).items()})
     rows = {name: round_trip(ik, model, frames) for name, frames in cases.items()}
     speed = ik_speed(ik, cases["random_0"])
+    cycle_us = smoothing_cycle_us(ik, np.clip(cases["random_0"], ik.lower, ik.upper))
     summary = {
         "command": "python -m benchmarks.gesture_retarget",
         "seed": RANDOM_SEED,
@@ -106,6 +118,7 @@ def main() -> None:
         "worst_median_bone_error_deg": max(r["median_bone_error_deg"] for r in rows.values()),
         "limit_violations": sum(r["limit_violations"] for r in rows.values()),
         "ik_frames_per_s": speed,
+        "smoothing_us_per_cycle": cycle_us,
         "cases": rows,
     }
     os.makedirs("results", exist_ok=True)
@@ -118,7 +131,8 @@ def main() -> None:
             f"{name:18s} {r['frames']:6d} {r['joint_rms_rad']:16.4f} {r['median_bone_error_deg']:13.4f} "
             f"{r['max_bone_error_deg']:10.3f} {r['limit_violations']:10d}"
         )
-    print(f"IK: {speed:.0f} frames/s ({1e3 / speed:.2f} ms a frame); wrote {RESULTS}")
+    print(f"IK: {speed:.0f} frames/s ({1e3 / speed:.2f} ms a frame); smoothing {cycle_us:.1f} us a cycle")
+    print(f"wrote {RESULTS}")
 
 
 if __name__ == "__main__":
