@@ -19,7 +19,7 @@ class AriActuators:
 
     def __init__(self, model: mujoco.MjModel, index: AriIndex, control_dt_s: float) -> None:
         self.index = index
-        self.limits = JointLimits.for_joints(index.arm_head.names, model)
+        self.limits = JointLimits.for_joints(index.arm_head.names, model, index.prefix)
         self.guard = LimitGuard(self.limits, control_dt_s)
         ids = index.arm_head.actuator_ids
         kp = model.actuator_gainprm[ids, 0]

@@ -61,8 +61,9 @@ class AriController:
         self.sim = sim
         model, dt = sim.model, sim.control_dt_s
         self.actuators = AriActuators(model, sim.index, dt)
-        self.arms = JointTrajectoryController(JointLimits.for_joints(ARM_GROUP, model), dt)
-        self.head = HeadController(JointTrajectoryController(JointLimits.for_joints(HEAD_JOINTS, model), dt))
+        prefix = sim.index.prefix
+        self.arms = JointTrajectoryController(JointLimits.for_joints(ARM_GROUP, model, prefix), dt)
+        self.head = HeadController(JointTrajectoryController(JointLimits.for_joints(HEAD_JOINTS, model, prefix), dt))
         self.base = DiffDriveController(dt)
         self.odometry = WheelOdometry()
         names = sim.index.arm_head.names

@@ -31,8 +31,8 @@ class JointLimits:
     jerk: np.ndarray
 
     @classmethod
-    def for_joints(cls, names: Sequence[str], model: mujoco.MjModel | None = None) -> JointLimits:
-        """Limits from models.ari_v1; with a model, position limits come from the compiled model."""
+    def for_joints(cls, names: Sequence[str], model: mujoco.MjModel | None = None, prefix: str = "") -> JointLimits:
+        """Limits from models.ari_v1; with a model, position limits come from its joints `prefix + name`."""
         unknown = [n for n in names if n not in JOINT_LIMITS]
         if unknown:
             raise ConfigError(f"unknown joint(s) {unknown}; valid: {sorted(JOINT_LIMITS)}")
@@ -41,9 +41,9 @@ class JointLimits:
         if model is not None:
             ranges = []
             for name in names:
-                joint = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, name)
+                joint = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, prefix + name)
                 if joint < 0:
-                    raise ModelError(f"the model has no joint named '{name}'")
+                    raise ModelError(f"the model has no joint named '{prefix + name}'")
                 ranges.append(model.jnt_range[joint])
             lower, upper = np.array(ranges).T.copy()
         families = [joint_family(n) for n in names]

@@ -1,4 +1,4 @@
-"""The `ari-twin` command line: info, play-motion, export-urdf, retarget, check-limits, demo."""
+"""The `ari-twin` command line: info, play-motion, export-urdf, retarget, check-limits, render, demo."""
 
 from __future__ import annotations
 
@@ -22,10 +22,12 @@ from models import SCENE_XML
 from models.ari_v1 import CAMERA_RATE_HZ, JOINT_LIMITS
 from sim.errors import AriTwinError
 from sim.motion_library import PAL_DEMO_MOTIONS, TWIN_DEMO_MOTIONS, default_motions_path, pal_motions_path
+from sim.render_world import RenderRequest, render_world
 from sim.robot import load_model
 from sim.simulation import Simulation
 from sim.urdf_export import write_urdf
 from sim.video import OffscreenRenderer, write_video
+from sim.world import SCENARIOS, WorldConfig
 
 SETTLE_S = 0.5  # still frames before and after a motion in a video [s]
 
@@ -164,6 +166,16 @@ def build_parser() -> argparse.ArgumentParser:
     )
     check.add_argument("trajectory", type=Path)
     check.add_argument("--json", action="store_true", help="print JSON")
+    world = commands.add_parser("render", help="a world with people: ARI's cameras and an observer, as one video")
+    world.add_argument("--scenario", default="reception", help=f"one of: {', '.join(SCENARIOS)}")
+    world.add_argument("--seconds", type=float, default=10.0)
+    world.add_argument("--out", type=Path, required=True, help="output .mp4")
+    world.add_argument("--views", default="fisheye,head,external", help="comma-separated: fisheye, head, external")
+    world.add_argument("--annotate", action="store_true", help="boxes, ids, skeletons, speakers, the sound map")
+    world.add_argument("--export-gt", type=Path, default=None, help="folder for MOTChallenge and COCO ground truth")
+    world.add_argument("--people", type=int, default=5)
+    world.add_argument("--seed", type=int, default=0)
+    world.add_argument("--quality", choices=("fast", "full"), default="fast")
     demo = commands.add_parser("demo", help="a video of ARI performing PAL's motions")
     demo.add_argument("--out", type=Path, default=Path("ari_demo.mp4"))
     _video_arguments(demo)
@@ -183,6 +195,17 @@ def main(argv: Sequence[str] | None = None) -> int:
             return _retarget(args)
         elif args.command == "check-limits":
             return _check_limits(args)
+        elif args.command == "render":
+            config = WorldConfig(scenario=args.scenario, num_people=args.people, seed=args.seed)
+            request = RenderRequest(
+                world=config,
+                seconds=args.seconds,
+                views=tuple(v.strip() for v in args.views.split(",") if v.strip()),
+                annotate=args.annotate,
+                export_gt=args.export_gt,
+                quality=args.quality,
+            )
+            print(f"wrote {render_world(request, args.out)}")
         else:
             if args.command == "play-motion":
                 motions = _load_named(args.motions or default_motions_path(), [args.name])

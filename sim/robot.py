@@ -46,9 +46,9 @@ class JointIndex:
     actuator_ids: np.ndarray
 
     @classmethod
-    def build(cls, model: mujoco.MjModel, names: Sequence[str]) -> JointIndex:
-        """Look up joints and the actuator that drives each of them."""
-        joint_ids = np.array([_require_id(model, mujoco.mjtObj.mjOBJ_JOINT, n) for n in names], dtype=int)
+    def build(cls, model: mujoco.MjModel, names: Sequence[str], prefix: str = "") -> JointIndex:
+        """Look up joints (named `prefix + name` in the model) and the actuator that drives each of them."""
+        joint_ids = np.array([_require_id(model, mujoco.mjtObj.mjOBJ_JOINT, prefix + n) for n in names], dtype=int)
         actuator_of_joint = {
             int(model.actuator_trnid[a, 0]): a
             for a in range(model.nu)
@@ -76,27 +76,30 @@ class JointIndex:
 
 @dataclass(frozen=True)
 class AriIndex:
-    """Ids of ARI's elements in a compiled model that contains the robot (alone or in a world)."""
+    """Ids of ARI's elements in a compiled model that contains the robot (alone, or in a world under `prefix`)."""
 
     arm_head: JointIndex  # the position-servo joints, in models.ari_v1.POSITION_JOINTS order
     wheels: JointIndex  # left, right
     root_body: int
     root_qpos_adr: int  # free joint: x y z qw qx qy qz
     root_dof_adr: int
+    prefix: str = ""
 
     @classmethod
-    def build(cls, model: mujoco.MjModel) -> AriIndex:
-        """Look everything up by name; a missing element raises ModelError naming it."""
-        root = _require_id(model, mujoco.mjtObj.mjOBJ_BODY, ROOT_BODY)
-        if model.body_jntnum[root] != 1 or model.jnt_type[model.body_jntadr[root]] != mujoco.mjtJoint.mjJNT_FREE:
-            raise ModelError(f"body '{ROOT_BODY}' must have exactly one free joint")
-        free = model.body_jntadr[root]
+    def build(cls, model: mujoco.MjModel, prefix: str = "") -> AriIndex:
+        """Look everything up by name; a missing element raises ModelError naming it.
+
+        The free joint is on `base_footprint` itself or, in a composed world, on the body it is attached to.
+        """
+        root = _require_id(model, mujoco.mjtObj.mjOBJ_BODY, prefix + ROOT_BODY)
+        free = _free_joint_of(model, root)
         return cls(
-            arm_head=JointIndex.build(model, POSITION_JOINTS),
-            wheels=JointIndex.build(model, WHEEL_JOINTS),
+            arm_head=JointIndex.build(model, POSITION_JOINTS, prefix),
+            wheels=JointIndex.build(model, WHEEL_JOINTS, prefix),
             root_body=root,
             root_qpos_adr=int(model.jnt_qposadr[free]),
             root_dof_adr=int(model.jnt_dofadr[free]),
+            prefix=prefix,
         )
 
     def base_pose(self, data: mujoco.MjData) -> tuple[float, float, float]:
@@ -107,10 +110,43 @@ class AriIndex:
         return float(x), float(y), float(yaw)
 
 
-def reset_to_home(model: mujoco.MjModel, data: mujoco.MjData) -> None:
-    """Reset to the `home` keyframe (qpos and ctrl together) and run forward kinematics."""
-    key = _require_id(model, mujoco.mjtObj.mjOBJ_KEY, HOME_KEYFRAME)
-    mujoco.mj_resetDataKeyframe(model, data, key)
+def _free_joint_of(model: mujoco.MjModel, body: int) -> int:
+    """The free joint that moves `body`: its own, or that of the nearest ancestor with one."""
+    start = body
+    while body > 0:
+        joints = range(model.body_jntadr[body], model.body_jntadr[body] + model.body_jntnum[body])
+        free = [j for j in joints if model.jnt_type[j] == mujoco.mjtJoint.mjJNT_FREE]
+        if free:
+            return free[0]
+        if model.body_jntnum[body]:
+            break
+        body = model.body_parentid[body]
+    raise ModelError(f"body '{model.body(start).name}' must be moved by a free joint")
+
+
+def reset_to_home(
+    model: mujoco.MjModel,
+    data: mujoco.MjData,
+    index: AriIndex | None = None,
+    base_pose: tuple[float, float, float] | None = None,
+) -> None:
+    """Reset to ARI's home pose (qpos and ctrl together) and run forward kinematics.
+
+    A model with a `home` keyframe (scene.xml) resets to it. A composed world has none: its joints
+    are set by name from models.ari_v1's home pose, the base at `base_pose` (x [m], y [m], yaw [rad]).
+    """
+    key = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_KEY, HOME_KEYFRAME)
+    if key >= 0:
+        mujoco.mj_resetDataKeyframe(model, data, key)
+    else:
+        index = index or AriIndex.build(model)
+        mujoco.mj_resetData(model, data)
+        home = home_positions()
+        data.qpos[index.arm_head.qpos_adr] = home
+        data.ctrl[index.arm_head.actuator_ids] = home
+        x, y, yaw = base_pose or (0.0, 0.0, 0.0)
+        a = index.root_qpos_adr
+        data.qpos[a : a + 7] = [x, y, 0.0, np.cos(yaw / 2), 0.0, 0.0, np.sin(yaw / 2)]
     mujoco.mj_forward(model, data)
 
 

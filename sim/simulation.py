@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 import mujoco
 import numpy as np
 
@@ -35,19 +37,28 @@ def control_substeps(physics_dt_s: float, control_dt_s: float) -> int:
 class Simulation:
     """A MuJoCo model and its data, stepped in control periods, with warnings turned into errors."""
 
-    def __init__(self, model: mujoco.MjModel, *, control_dt_s: float = 0.01) -> None:
+    def __init__(
+        self,
+        model: mujoco.MjModel,
+        *,
+        control_dt_s: float = 0.01,
+        prefix: str = "",
+        base_pose: tuple[float, float, float] | None = None,
+    ) -> None:
         self.model = model
         self.data = mujoco.MjData(model)
         self.control_dt_s = control_dt_s
         self.substeps = control_substeps(model.opt.timestep, control_dt_s)
-        self.index = AriIndex.build(model)
+        self.index = AriIndex.build(model, prefix)
+        self.base_pose = base_pose
+        self.before_control_period: list[Callable[[], None]] = []  # hooks, e.g. a world moving its people
         self._warnings_seen = np.zeros(len(self.data.warning), dtype=int)
         self.reset()
 
     def reset(self) -> None:
-        """Back to the home keyframe, warning counters cleared."""
-        reset_to_home(self.model, self.data)
-        self._warnings_seen[:] = [w.number for w in self.data.warning]
+        """Back to ARI's home pose (see sim.robot.reset_to_home), warning counters cleared."""
+        reset_to_home(self.model, self.data, self.index, self.base_pose)
+        self._warnings_seen[:] = self.data.warning.number
 
     @property
     def time_s(self) -> float:
@@ -55,14 +66,16 @@ class Simulation:
         return float(self.data.time)
 
     def step_control_period(self) -> None:
-        """Advance one control period (`substeps` physics steps) with the ctrl already written."""
+        """Run the before_control_period hooks, then advance `substeps` physics steps with the ctrl written."""
+        for hook in self.before_control_period:
+            hook()
         for _ in range(self.substeps):
             mujoco.mj_step(self.model, self.data)
         self.raise_on_warning()
 
     def raise_on_warning(self) -> None:
         """Raise SimulationDivergedError if MuJoCo has issued any warning since the last check."""
-        counts = np.array([w.number for w in self.data.warning])
+        counts = np.array(self.data.warning.number)
         new = np.flatnonzero(counts > self._warnings_seen)
         self._warnings_seen[:] = counts
         if new.size:

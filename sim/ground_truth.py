@@ -1,0 +1,261 @@
+"""Ground truth for perception, per rendered frame and camera, and its export in standard formats.
+
+For every person: track id, the full projected box (the whole body, as if nothing hid it), the
+visible box (from the segmentation mask), the visibility ratio, the 18 landmarks in pixels with
+flags, and the speaking flag. Visibility tests use the rendered radial depth: a point is seen when
+nothing lies more than DEPTH_TOLERANCE_M in front of it along its ray.
+
+Flags follow COCO: 2 visible, 1 in the image but occluded, 0 out of view.
+Sequences are written as MOTChallenge `gt.txt` and COCO-keypoints JSON (atomically).
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass
+from pathlib import Path
+from typing import NamedTuple, Protocol
+
+import mujoco
+import numpy as np
+
+from sim.atomic import atomic_output
+from sim.cameras import FisheyeFrames
+from sim.people.avatar import LANDMARK_NAMES
+
+DEPTH_TOLERANCE_M = 0.12  # a landmark inside the body may lie this far behind the visible surface
+VISIBLE, OCCLUDED, OUT_OF_VIEW = 2, 1, 0
+# The 18 landmarks' skeleton for drawing (OpenPose COCO-18 limbs, by landmark index).
+SKELETON_EDGES = (
+    (1, 2),
+    (2, 3),
+    (3, 4),
+    (1, 5),
+    (5, 6),
+    (6, 7),
+    (1, 8),
+    (8, 9),
+    (9, 10),
+    (1, 11),
+    (11, 12),
+    (12, 13),
+    (1, 0),
+    (0, 14),
+    (14, 16),
+    (0, 15),
+    (15, 17),
+)
+
+
+class Camera(Protocol):
+    """What ground truth needs of a camera (FisheyeCamera and PinholeCamera both fit)."""
+
+    width: int
+    height: int
+
+    def project(self, points: np.ndarray) -> np.ndarray: ...
+
+    def world_to_optical(self, data: mujoco.MjData, points_world: np.ndarray) -> np.ndarray: ...
+
+
+class PersonTruth(NamedTuple):
+    """One person in one frame. Boxes are (x0, y0, x1, y1) [px] or None when not in view."""
+
+    track_id: int
+    full_box: tuple[float, float, float, float] | None
+    visible_box: tuple[float, float, float, float] | None
+    visibility: float
+    landmarks: np.ndarray  # (18, 2) [px]
+    landmark_flags: np.ndarray  # (18,) int
+    speaking: bool
+
+
+@dataclass(frozen=True)
+class PeopleIndex:
+    """Which geoms, sample points and landmark sites belong to which person of a world."""
+
+    geom_person: np.ndarray  # (ngeom,) person index or -1
+    landmark_sites: np.ndarray  # (N, 18) site ids
+
+    @classmethod
+    def build(cls, model: mujoco.MjModel, people: int) -> PeopleIndex:
+        """Find person k's geoms by their body names `person{k}_...` and landmark sites `person{k}_{landmark}`."""
+        geom_person = np.full(model.ngeom, -1, dtype=int)
+        for g in range(model.ngeom):
+            name = model.body(model.geom_bodyid[g]).name
+            if name.startswith("person") and "_" in name:
+                geom_person[g] = int(name[len("person") : name.index("_")])
+        sites = np.array(
+            [[model.site(f"person{k}_{landmark}").id for landmark in LANDMARK_NAMES] for k in range(people)], dtype=int
+        ).reshape(people, len(LANDMARK_NAMES))
+        return cls(geom_person, sites)
+
+
+def _surface_points(model: mujoco.MjModel, data: mujoco.MjData, geoms: np.ndarray) -> np.ndarray:
+    """Points spanning each geom (centre +- its half sizes along its axes), world frame, (7 * G, 3)."""
+    centres = data.geom_xpos[geoms]
+    axes = data.geom_xmat[geoms].reshape(-1, 3, 3)
+    size = model.geom_size[geoms].copy()
+    capsule = model.geom_type[geoms] == mujoco.mjtGeom.mjGEOM_CAPSULE
+    size[capsule, 1:] = size[capsule, :1]  # capsule: radius across, half length + radius along
+    size[capsule, 2] = model.geom_size[geoms][capsule, 1] + model.geom_size[geoms][capsule, 0]
+    sphere = model.geom_type[geoms] == mujoco.mjtGeom.mjGEOM_SPHERE
+    size[sphere] = size[sphere, :1]
+    offsets = [np.zeros(3)] + [sign * np.eye(3)[a] for a in range(3) for sign in (1.0, -1.0)]
+    return np.concatenate([centres + np.einsum("gij,gj->gi", axes, size * o) for o in offsets])
+
+
+def _in_image(camera: Camera, pixels: np.ndarray) -> np.ndarray:
+    return (
+        np.isfinite(pixels).all(axis=1)
+        & (pixels[:, 0] >= 0)
+        & (pixels[:, 0] < camera.width)
+        & (pixels[:, 1] >= 0)
+        & (pixels[:, 1] < camera.height)
+    )
+
+
+def _seen(camera: Camera, depth: np.ndarray, pixels: np.ndarray, distance: np.ndarray) -> np.ndarray:
+    """Whether points at `distance` [m] behind `pixels` are not hidden by anything nearer in `depth`."""
+    ix = np.clip(pixels[:, 0].astype(int), 0, camera.width - 1)
+    iy = np.clip(pixels[:, 1].astype(int), 0, camera.height - 1)
+    return depth[iy, ix] >= distance - DEPTH_TOLERANCE_M
+
+
+def _in_front(camera: Camera, optical: np.ndarray) -> np.ndarray:
+    """Points a camera can image at all: in front for a pinhole, within 120 deg of the axis for the fisheye."""
+    theta = np.arctan2(np.hypot(optical[:, 0], optical[:, 1]), optical[:, 2])
+    return theta < (np.radians(120.0) if hasattr(camera, "lens") else np.radians(89.0))
+
+
+def people_truth(
+    model: mujoco.MjModel,
+    data: mujoco.MjData,
+    camera: Camera,
+    frames: FisheyeFrames,
+    index: PeopleIndex,
+    speaking: np.ndarray,
+) -> list[PersonTruth]:
+    """Ground truth of every person for one rendered frame (frames must carry depth and segmentation)."""
+    if frames.depth is None or frames.segmentation is None:
+        raise ValueError("ground truth needs the frame's depth and segmentation")
+    seen_person = np.where(frames.segmentation >= 0, index.geom_person[np.maximum(frames.segmentation, 0)], -1)
+    truths = []
+    for k in range(len(index.landmark_sites)):
+        geoms = np.flatnonzero(index.geom_person == k)
+        points = camera.world_to_optical(data, _surface_points(model, data, geoms))
+        front = _in_front(camera, points)
+        pixels = camera.project(points[front]) if front.any() else np.zeros((0, 2))
+        inside = _in_image(camera, pixels)
+        full_box = None
+        if inside.any():  # the box of all projected points, clipped to the image
+            finite = pixels[np.isfinite(pixels).all(axis=1)]
+            limit = [camera.width - 1, camera.height - 1]
+            lo, hi = np.clip(finite.min(axis=0), 0, limit), np.clip(finite.max(axis=0), 0, limit)
+            full_box = (float(lo[0]), float(lo[1]), float(hi[0]), float(hi[1]))
+        mask_y, mask_x = np.nonzero(seen_person == k)
+        visible_box = None
+        if len(mask_x):
+            visible_box = (float(mask_x.min()), float(mask_y.min()), float(mask_x.max()), float(mask_y.max()))
+        visibility = 0.0
+        if inside.any():
+            distance = np.linalg.norm(points[front][inside], axis=1)
+            visibility = float(_seen(camera, frames.depth, pixels[inside], distance).mean())
+        landmarks, flags = _landmarks(camera, data, frames.depth, index.landmark_sites[k])
+        truths.append(PersonTruth(k + 1, full_box, visible_box, visibility, landmarks, flags, bool(speaking[k])))
+    return truths
+
+
+def _landmarks(
+    camera: Camera, data: mujoco.MjData, depth: np.ndarray, sites: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    optical = camera.world_to_optical(data, data.site_xpos[sites])
+    front = _in_front(camera, optical)
+    pixels = np.full((len(sites), 2), np.nan)
+    if front.any():
+        pixels[front] = camera.project(optical[front])
+    flags = np.full(len(sites), OUT_OF_VIEW)
+    inside = front & _in_image(camera, np.nan_to_num(pixels, nan=-1.0))
+    if inside.any():
+        seen = _seen(camera, depth, pixels[inside], np.linalg.norm(optical[inside], axis=1))
+        flags[inside] = np.where(seen, VISIBLE, OCCLUDED)
+    return pixels, flags
+
+
+class SequenceRecorder:
+    """Collects per-frame ground truth and writes MOTChallenge gt.txt and COCO-keypoints JSON."""
+
+    def __init__(self, camera_name: str, width: int, height: int) -> None:
+        self.camera_name, self.width, self.height = camera_name, width, height
+        self.frames: list[list[PersonTruth]] = []
+
+    def add(self, truths: list[PersonTruth]) -> None:
+        """Append one frame's ground truth."""
+        self.frames.append(truths)
+
+    def mot_lines(self) -> list[str]:
+        """MOTChallenge rows: frame, id, left, top, width, height, conf, class (1 pedestrian), visibility."""
+        lines = []
+        for f, truths in enumerate(self.frames, start=1):
+            for t in truths:
+                if t.full_box is None:
+                    continue
+                x0, y0, x1, y1 = t.full_box
+                lines.append(f"{f},{t.track_id},{x0:.2f},{y0:.2f},{x1 - x0:.2f},{y1 - y0:.2f},1,1,{t.visibility:.3f}")
+        return lines
+
+    def coco(self) -> dict:
+        """COCO-keypoints document: images, annotations (visible boxes, 18 keypoints), one 'person' category."""
+        images, annotations = [], []
+        for f, truths in enumerate(self.frames, start=1):
+            images.append(
+                {
+                    "id": f,
+                    "file_name": f"{self.camera_name}/{f:06d}.png",
+                    "width": self.width,
+                    "height": self.height,
+                    "frame_id": f,
+                }
+            )
+            for t in truths:
+                if t.visible_box is None:
+                    continue
+                x0, y0, x1, y1 = t.visible_box
+                keypoints = []
+                for (x, y), flag in zip(t.landmarks, t.landmark_flags):
+                    keypoints += (
+                        [0.0, 0.0, 0] if flag == OUT_OF_VIEW else [round(float(x), 2), round(float(y), 2), int(flag)]
+                    )
+                annotations.append(
+                    {
+                        "id": len(annotations) + 1,
+                        "image_id": f,
+                        "category_id": 1,
+                        "track_id": t.track_id,
+                        "bbox": [x0, y0, x1 - x0 + 1, y1 - y0 + 1],
+                        "area": (x1 - x0 + 1) * (y1 - y0 + 1),
+                        "iscrowd": 0,
+                        "keypoints": keypoints,
+                        "num_keypoints": int(np.sum(t.landmark_flags > 0)),
+                        "visibility": t.visibility,
+                        "speaking": t.speaking,
+                    }
+                )
+        category = {
+            "id": 1,
+            "name": "person",
+            "supercategory": "person",
+            "keypoints": list(LANDMARK_NAMES),
+            "skeleton": [[a + 1, b + 1] for a, b in SKELETON_EDGES],
+        }
+        return {"images": images, "annotations": annotations, "categories": [category]}
+
+    def write(self, folder: Path | str) -> list[Path]:
+        """Write `<folder>/<camera>/gt/gt.txt` and `<folder>/<camera>/keypoints.json`; returns the paths."""
+        root = Path(folder) / self.camera_name
+        mot, coco = root / "gt" / "gt.txt", root / "keypoints.json"
+        with atomic_output(mot) as tmp:
+            tmp.write_text("\n".join(self.mot_lines()) + "\n")
+        with atomic_output(coco) as tmp:
+            tmp.write_text(json.dumps(self.coco()))
+        return [mot, coco]

@@ -1,0 +1,1 @@
+"""Simulated people: avatars, the social force model, groups and speech."""

@@ -1,0 +1,374 @@
+"""The people of a world: where they walk, the groups they stand in, who speaks when.
+
+Walkers head for random goals and get a new one on arrival (as in D6.5's navigation study); on
+arrival a walker may instead join a conversation group. Groups are F-formations: members stand on a
+circle around the group's centre, facing it; members leave after a while and walk on. Motion is the
+social force model; a hard step afterwards keeps every body out of walls, furniture and the robot.
+Speech: within each group one member speaks at a time (turns with pauses, occasional overlaps), with
+an utterance from a small built-in corpus; people look at the current speaker, walkers near the robot
+look at it.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from sim.people.social_force import (
+    SocialForceParameters,
+    goal_forces,
+    limit_speed,
+    obstacle_forces,
+    people_forces,
+)
+
+UTTERANCES = (
+    "Good morning, I have an appointment at ten.",
+    "Do you know where the cardiology department is?",
+    "I think we have to wait a little longer.",
+    "The coffee machine on the second floor is broken again.",
+    "My daughter will pick me up after the visit.",
+    "Have you been here before?",
+    "They said the doctor is running late today.",
+    "Yes, I come every month for a check-up.",
+    "Is this the queue for the registration desk?",
+    "The robot told me to take a seat over there.",
+    "I forgot my card, can they look me up by name?",
+    "It is much quieter here than last week.",
+    "Shall we sit down while we wait?",
+    "I hope it does not take too long.",
+    "Thank you, that is very kind of you.",
+    "Excuse me, is this seat free?",
+)
+SECONDS_PER_WORD = 0.33  # conversational speech rate, about 180 words per minute
+GROUP_RADIUS_M = (0.55, 0.8)  # F-formation o-space radius range (our choice)
+MAX_GROUP_SIZE = 4
+ARRIVAL_TOLERANCE_M = 0.3
+
+
+@dataclass(frozen=True)
+class Rectangle:
+    """An obstacle footprint: centre (x, y) [m], half sizes [m], yaw [rad]."""
+
+    centre: tuple[float, float]
+    half_size: tuple[float, float]
+    yaw: float = 0.0
+
+    def closest_points(self, points: np.ndarray) -> np.ndarray:
+        """Closest point of the rectangle (its inside included) to each of points (N, 2)."""
+        c, s = np.cos(self.yaw), np.sin(self.yaw)
+        rotation = np.array([[c, -s], [s, c]])
+        local = (points - self.centre) @ rotation
+        clamped = np.clip(local, -np.asarray(self.half_size), np.asarray(self.half_size))
+        return clamped @ rotation.T + self.centre
+
+    def contains(self, points: np.ndarray, margin: float = 0.0) -> np.ndarray:
+        """Whether points (N, 2) lie within `margin` of the rectangle."""
+        return np.linalg.norm(points - self.closest_points(points), axis=1) < margin + 1e-12
+
+    def push_out(self, points: np.ndarray, radius: float) -> np.ndarray:
+        """Points (N, 2) moved the least distance that puts discs of `radius` clear of the rectangle."""
+        c, s = np.cos(self.yaw), np.sin(self.yaw)
+        rotation = np.array([[c, -s], [s, c]])
+        half = np.asarray(self.half_size)
+        local = (points - self.centre) @ rotation
+        clamped = np.clip(local, -half, half)
+        away = local - clamped
+        distance = np.linalg.norm(away, axis=1)
+        outside_near = (distance > 1e-12) & (distance < radius)
+        local = np.where(outside_near[:, None], clamped + away / np.maximum(distance, 1e-12)[:, None] * radius, local)
+        inside = distance <= 1e-12
+        if inside.any():  # leave through the nearest edge
+            depth = half - np.abs(local)
+            axis = np.argmin(depth, axis=1)
+            for k in np.flatnonzero(inside):
+                local[k, axis[k]] = np.sign(local[k, axis[k]] or 1.0) * (half[axis[k]] + radius)
+        return local @ rotation.T + self.centre
+
+
+class RectangleSet:
+    """Many rectangles at once, for vectorised closest points and push-outs."""
+
+    def __init__(self, rectangles: list[Rectangle]) -> None:
+        self.rectangles = list(rectangles)
+        self.centres = np.array([r.centre for r in rectangles], float).reshape(-1, 2)
+        self.half = np.array([r.half_size for r in rectangles], float).reshape(-1, 2)
+        yaw = np.array([r.yaw for r in rectangles], float)
+        self.rotations = np.stack([np.cos(yaw), -np.sin(yaw), np.sin(yaw), np.cos(yaw)], -1).reshape(-1, 2, 2)
+
+    def closest_points(self, points: np.ndarray) -> np.ndarray:
+        """Closest point of every rectangle to every point: (N, M, 2) for points (N, 2)."""
+        local = np.einsum("nmk,mkj->nmj", points[:, None, :] - self.centres[None], self.rotations)
+        clamped = np.clip(local, -self.half[None], self.half[None])
+        return np.einsum("nmj,mkj->nmk", clamped, self.rotations) + self.centres[None]
+
+    def push_out(self, points: np.ndarray, radius: float) -> np.ndarray:
+        """Points (N, 2) moved clear of every rectangle by discs of `radius` (nearest rectangles only)."""
+        if not self.rectangles:
+            return points
+        distance = np.linalg.norm(points[:, None, :] - self.closest_points(points), axis=-1)
+        for m in np.flatnonzero((distance < radius).any(axis=0)):
+            points = self.rectangles[m].push_out(points, radius)
+        return points
+
+
+@dataclass(eq=False)
+class ConversationGroup:
+    """An F-formation: centre [m], radius [m], members (person indices), and its speech state."""
+
+    centre: np.ndarray
+    radius: float
+    members: list[int] = field(default_factory=list)
+    speaker: int | None = None
+    turn_ends_s: float = 0.0
+    overlap: int | None = None
+    overlap_ends_s: float = 0.0
+
+
+@dataclass(frozen=True, kw_only=True)
+class CrowdParameters:
+    """Behaviour parameters (our choices, documented here)."""
+
+    desired_speed_m_s: tuple[float, float] = (0.9, 1.4)  # preferred walking speeds, uniform
+    join_probability: float = 0.35  # on arrival, join a group instead of walking on
+    leave_rate_per_s: float = 1 / 25.0  # a member leaves after 25 s on average
+    pause_s: tuple[float, float] = (0.2, 0.9)  # silence between turns
+    overlap_probability: float = 0.15  # someone else starts talking during a turn
+    attention_distance_m: float = 3.0  # walkers closer than this look at the robot
+
+
+class Crowd:
+    """N simulated people in a rectangular room [0, Lx] x [0, Ly] with rectangular obstacles."""
+
+    def __init__(
+        self,
+        room_size_m: tuple[float, float],
+        obstacles: list[Rectangle],
+        heights_m: np.ndarray,
+        rng: np.random.Generator,
+        *,
+        groups: int = 1,
+        robot: Rectangle | None = None,
+        forces: SocialForceParameters | None = None,
+        behaviour: CrowdParameters | None = None,
+    ) -> None:
+        self.room = np.asarray(room_size_m, float)
+        self.obstacles = list(obstacles)
+        self.heights = np.asarray(heights_m, float)
+        self.rng = rng
+        self.forces = forces or SocialForceParameters()
+        self.behaviour = behaviour or CrowdParameters()
+        self.robot = robot
+        n = len(self.heights)
+        self.desired_speed = rng.uniform(*self.behaviour.desired_speed_m_s, size=n)
+        self.position = np.zeros((0, 2))
+        for _ in range(n):  # one by one, each clear of those already placed
+            self.position = np.vstack([self.position, self.free_point(avoid=self.position)])
+        self.velocity = np.zeros((n, 2))
+        self.heading = rng.uniform(-np.pi, np.pi, size=n)
+        self.goal = np.array([self.free_point() for _ in range(n)]).reshape(n, 2)
+        self.group_of = np.full(n, -1)
+        self.groups: list[ConversationGroup] = []
+        self.gait_phase = rng.uniform(0, 2 * np.pi, size=n)
+        self.gesture_phase = rng.uniform(0, 2 * np.pi, size=n)
+        self.head_yaw = np.zeros(n)
+        self.speaking = np.zeros(n, dtype=bool)
+        self.utterance = [""] * n
+        self.utterance_start_s = np.full(n, np.nan)
+        self.utterance_end_s = np.full(n, np.nan)
+        self.time_s = 0.0
+        for _ in range(min(groups, n // 2)):
+            self._form_group(self._walkers()[:2])
+
+    # --- space -------------------------------------------------------------------------------
+    def free_point(self, clearance_m: float = 0.6, avoid: np.ndarray | None = None) -> np.ndarray:
+        """A random point at least `clearance_m` from walls, obstacles, the robot and the `avoid` points (K, 2)."""
+        for _ in range(1000):
+            point = self.rng.uniform([clearance_m, clearance_m], self.room - clearance_m)
+            if any(o.contains(point[None], clearance_m)[0] for o in self._all_obstacles()):
+                continue
+            if avoid is None or len(avoid) == 0 or np.linalg.norm(avoid - point, axis=1).min() >= 2 * clearance_m:
+                return point
+        raise RuntimeError("no free space left in the room for a person")
+
+    def _all_obstacles(self) -> list[Rectangle]:
+        return self.obstacles + ([self.robot] if self.robot is not None else [])
+
+    def _wall_points(self, positions: np.ndarray) -> np.ndarray:
+        """Closest point on each of the four walls (N, 4, 2)."""
+        x, y = positions[:, 0], positions[:, 1]
+        zeros, lx, ly = np.zeros_like(x), np.full_like(x, self.room[0]), np.full_like(y, self.room[1])
+        return np.stack(
+            [np.stack([zeros, y], 1), np.stack([lx, y], 1), np.stack([x, zeros], 1), np.stack([x, ly], 1)], axis=1
+        )
+
+    # --- groups ------------------------------------------------------------------------------
+    def _walkers(self) -> list[int]:
+        return [int(i) for i in np.flatnonzero(self.group_of < 0)]
+
+    def _form_group(self, members: list[int]) -> None:
+        if len(members) < 2:
+            return
+        radius = float(self.rng.uniform(*GROUP_RADIUS_M))
+        group = ConversationGroup(self.free_point(radius + 0.6), radius)
+        self.groups.append(group)
+        for person in members:
+            self._join(person, len(self.groups) - 1)
+
+    def _join(self, person: int, group_index: int) -> None:
+        group = self.groups[group_index]
+        group.members.append(person)
+        self.group_of[person] = group_index
+        self._assign_slots(group)
+
+    def _assign_slots(self, group: ConversationGroup) -> None:
+        """Members evenly around the circle, in the angular order they stand in now."""
+        angles = [np.arctan2(*(self.position[m] - group.centre)[::-1]) for m in group.members]
+        order = [group.members[k] for k in np.argsort(angles)]
+        start = float(np.min(angles)) if angles else 0.0
+        for k, person in enumerate(order):
+            angle = start + 2 * np.pi * k / len(order)
+            self.goal[person] = group.centre + group.radius * np.array([np.cos(angle), np.sin(angle)])
+
+    def _leave(self, person: int) -> None:
+        """The person walks off to a new goal; a group left with one member dissolves."""
+        index = int(self.group_of[person])
+        group = self.groups[index]
+        leaving = [person] if len(group.members) > 2 else list(group.members)
+        for member in leaving:
+            group.members.remove(member)
+            self.group_of[member] = -1
+            self._stop_speaking(member)
+            self.goal[member] = self.free_point()
+            if group.speaker == member:
+                group.speaker = None
+            if group.overlap == member:
+                group.overlap = None
+        if group.members:
+            self._assign_slots(group)
+        else:
+            self.groups.pop(index)
+            self.group_of[self.group_of > index] -= 1
+
+    # --- speech ------------------------------------------------------------------------------
+    def _start_speaking(self, person: int) -> float:
+        text = self.utterance_text()
+        duration = len(text.split()) * SECONDS_PER_WORD * float(self.rng.uniform(0.8, 1.25))
+        self.speaking[person] = True
+        self.utterance[person] = text
+        self.utterance_start_s[person] = self.time_s
+        self.utterance_end_s[person] = self.time_s + duration
+        return self.time_s + duration
+
+    def utterance_text(self) -> str:
+        """A random sentence of the built-in corpus."""
+        return UTTERANCES[int(self.rng.integers(len(UTTERANCES)))]
+
+    def _stop_speaking(self, person: int) -> None:
+        self.speaking[person] = False
+
+    def _update_speech(self) -> None:
+        b = self.behaviour
+        for group in self.groups:
+            standing = [m for m in group.members if np.linalg.norm(self.position[m] - self.goal[m]) < 0.5]
+            if group.speaker is not None and self.time_s >= group.turn_ends_s:
+                self._stop_speaking(group.speaker)
+                group.speaker = None
+                group.turn_ends_s = self.time_s + float(self.rng.uniform(*b.pause_s))
+            if group.speaker is None and self.time_s >= group.turn_ends_s and len(standing) >= 2:
+                group.speaker = int(self.rng.choice(standing))
+                group.turn_ends_s = self._start_speaking(group.speaker)
+                if self.rng.random() < b.overlap_probability:
+                    others = [m for m in standing if m != group.speaker]
+                    group.overlap = int(self.rng.choice(others))
+                    group.overlap_ends_s = self._start_speaking(group.overlap)
+                    self.utterance_end_s[group.overlap] = group.overlap_ends_s = min(
+                        group.overlap_ends_s, self.time_s + float(self.rng.uniform(0.4, 1.0))
+                    )
+            if group.overlap is not None and self.time_s >= group.overlap_ends_s:
+                if group.overlap != group.speaker:
+                    self._stop_speaking(group.overlap)
+                group.overlap = None
+
+    # --- stepping ----------------------------------------------------------------------------
+    def step(self, dt_s: float, robot: Rectangle | None = None, robot_xy: np.ndarray | None = None) -> None:
+        """Advance dt_s: behaviour, social forces, integration, hard constraints, speech, attention."""
+        self.robot = robot
+        self.time_s += dt_s
+        self._update_goals(dt_s)
+        obstacles = RectangleSet(self._all_obstacles())
+        closest = np.concatenate([self._wall_points(self.position), obstacles.closest_points(self.position)], axis=1)
+        force = (
+            goal_forces(self.position, self.velocity, self.goal, self.desired_speed, self.forces)
+            + people_forces(self.position, self.velocity, self.forces)
+            + obstacle_forces(self.position, closest, self.velocity, self.forces)
+        )
+        self.velocity = limit_speed(self.velocity + force * dt_s, self.desired_speed, self.forces)
+        arrived = np.linalg.norm(self.goal - self.position, axis=1) < 0.05
+        self.velocity[arrived & (self.group_of >= 0)] = 0.0
+        self.position = self._keep_clear(self.position + self.velocity * dt_s, obstacles)
+        self._update_heading(dt_s)
+        speed = np.linalg.norm(self.velocity, axis=1)
+        self.gait_phase = (self.gait_phase + 2 * np.pi * speed / (0.82 * self.heights) * dt_s) % (2 * np.pi)
+        self.gesture_phase = (self.gesture_phase + 2 * np.pi * 0.7 * dt_s) % (2 * np.pi)
+        self._update_speech()
+        self._update_attention(dt_s, robot_xy)
+
+    def _update_goals(self, dt_s: float) -> None:
+        b = self.behaviour
+        far = np.linalg.norm(self.goal - self.position, axis=1) > ARRIVAL_TOLERANCE_M
+        leave = self.rng.random(len(self.heights)) < b.leave_rate_per_s * dt_s
+        for person in range(len(self.heights)):
+            if self.group_of[person] >= 0:
+                if leave[person]:
+                    self._leave(person)
+                continue
+            if far[person]:
+                continue
+            open_groups = [k for k, g in enumerate(self.groups) if len(g.members) < MAX_GROUP_SIZE]
+            if self.rng.random() < b.join_probability:
+                if open_groups:
+                    self._join(person, int(self.rng.choice(open_groups)))
+                    continue
+                partner = [w for w in self._walkers() if w != person]
+                if partner:
+                    self._form_group([person, int(self.rng.choice(partner))])
+                    continue
+            self.goal[person] = self.free_point()
+
+    def _keep_clear(self, positions: np.ndarray, obstacles: RectangleSet) -> np.ndarray:
+        """Push every body disc out of obstacles and back inside the walls."""
+        r = self.forces.body_radius_m
+        return np.clip(obstacles.push_out(positions, r), r, self.room - r)
+
+    def _update_heading(self, dt_s: float) -> None:
+        speed = np.linalg.norm(self.velocity, axis=1)
+        target = np.where(speed > 0.15, np.arctan2(self.velocity[:, 1], self.velocity[:, 0]), self.heading)
+        for person in np.flatnonzero(speed <= 0.15):
+            g = self.group_of[person]
+            if g >= 0:
+                to_centre = self.groups[g].centre - self.position[person]
+                target[person] = np.arctan2(to_centre[1], to_centre[0])
+        turn = np.angle(np.exp(1j * (target - self.heading)))
+        self.heading = self.heading + np.clip(turn, -3.0 * dt_s, 3.0 * dt_s)  # at most 3 rad/s
+
+    def _update_attention(self, dt_s: float, robot_xy: np.ndarray | None) -> None:
+        """Heads turn (at most 4 rad/s, within +-70 deg of the body) to the speaker, or the near robot."""
+        target_yaw = np.zeros(len(self.heights))
+        for person in range(len(self.heights)):
+            look_at = None
+            g = self.group_of[person]
+            if g >= 0 and self.groups[g].speaker is not None and self.groups[g].speaker != person:
+                look_at = self.position[self.groups[g].speaker]
+            elif (
+                robot_xy is not None
+                and np.linalg.norm(robot_xy - self.position[person]) < self.behaviour.attention_distance_m
+            ):
+                look_at = robot_xy
+            if look_at is not None:
+                direction = look_at - self.position[person]
+                bearing = np.arctan2(direction[1], direction[0])
+                target_yaw[person] = np.angle(np.exp(1j * (bearing - self.heading[person])))
+        target_yaw = np.clip(target_yaw, -np.radians(70), np.radians(70))
+        self.head_yaw += np.clip(target_yaw - self.head_yaw, -4.0 * dt_s, 4.0 * dt_s)

@@ -1,0 +1,351 @@
+"""Worlds: a room with furniture, ARI, and simulated people, composed with dm_control.mjcf.
+
+Room coordinates: the floor is [0, Lx] x [0, Ly] (metres), z up, as in D6.5's navigation study
+(a 15 x 10 m room, ARI starting at (14, 5)). Lights are fixed in the world. ARI's elements are
+named with the prefix `ari/`; person k's bodies and landmark sites with `person{k}_`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Literal, get_args
+
+import mujoco
+import numpy as np
+from dm_control import mjcf
+
+from models import ARI_XML
+from sim.errors import ConfigError
+from sim.people.avatar import SEGMENTS, CrowdPose, PersonLook, add_avatar, matrices_to_quats, pose_segments, sample_look
+from sim.people.crowd import Crowd, Rectangle
+from sim.simulation import Simulation, control_substeps
+
+Scenario = Literal["reception", "waiting_room", "corridor"]
+SCENARIOS: tuple[str, ...] = get_args(Scenario)
+ROBOT_PREFIX = "ari/"
+WALL_HEIGHT_M = 2.6
+# ARI's footprint in base_footprint: the body sections' widest extent, x -0.599..0.159, y +-0.271 (fact table).
+ROBOT_FOOTPRINT_CENTRE_M = (-0.22, 0.0)
+ROBOT_FOOTPRINT_HALF_M = (0.38, 0.271)
+# Furniture: footprint half sizes (x, y) and height [m], our estimates of common pieces.
+FURNITURE = {
+    "reception_desk": ((0.9, 0.35), 1.05),
+    "chair": ((0.25, 0.25), 0.9),
+    "table": ((0.6, 0.35), 0.74),
+    "plant": ((0.25, 0.25), 1.3),
+    "bench": ((0.9, 0.25), 0.45),
+}
+
+
+@dataclass(frozen=True)
+class FurniturePiece:
+    """One piece of furniture: kind (a FURNITURE key), centre (x, y) [m], yaw [rad]."""
+
+    kind: str
+    centre: tuple[float, float]
+    yaw: float = 0.0
+
+    @property
+    def footprint(self) -> Rectangle:
+        """Its rectangle on the floor."""
+        return Rectangle(self.centre, FURNITURE[self.kind][0], self.yaw)
+
+
+@dataclass(frozen=True, kw_only=True)
+class WorldConfig:
+    """A world to build. None means the scenario's own value."""
+
+    scenario: Scenario = "reception"
+    room_size_m: tuple[float, float] | None = None
+    num_people: int = 5
+    groups: int = 1  # conversation groups at the start
+    robot_pose: tuple[float, float, float] | None = None  # x [m], y [m], yaw [rad]
+    control_dt_s: float = 0.01
+    people_dt_s: float = 0.04  # people move (25 Hz) every this long, a whole number of control periods
+    seed: int = 0
+    furniture: tuple[FurniturePiece, ...] | None = field(default=None)
+
+    def resolved(self) -> WorldConfig:
+        """The configuration with the scenario's values filled in, validated."""
+        if self.scenario not in SCENARIOS:
+            raise ConfigError(f"unknown scenario '{self.scenario}'; valid: {', '.join(SCENARIOS)}")
+        room = self.room_size_m or ((15.0, 3.0) if self.scenario == "corridor" else (15.0, 10.0))
+        if len(room) != 2 or not all(np.isfinite(room)) or min(room) < 2.0:
+            raise ConfigError(f"room_size_m must be two sizes of at least 2 m, got {room}")
+        if self.num_people < 0:
+            raise ConfigError(f"num_people must be >= 0, got {self.num_people}")
+        if self.groups < 0:
+            raise ConfigError(f"groups must be >= 0, got {self.groups}")
+        control_substeps(self.control_dt_s, self.people_dt_s)  # a whole multiple, else ConfigError
+        robot = self.robot_pose or (room[0] - 1.0, room[1] / 2, np.pi)
+        furniture = self.furniture if self.furniture is not None else scenario_furniture(self.scenario, room)
+        resolved = WorldConfig(
+            scenario=self.scenario,
+            room_size_m=tuple(room),
+            num_people=self.num_people,
+            groups=self.groups,
+            robot_pose=tuple(robot),
+            control_dt_s=self.control_dt_s,
+            people_dt_s=self.people_dt_s,
+            seed=self.seed,
+            furniture=tuple(furniture),
+        )
+        capacity = _free_area(resolved) / (np.pi * 0.6**2)  # a person needs a 0.6 m circle to move in
+        if self.num_people > capacity:
+            raise ConfigError(
+                f"{self.num_people} people do not fit a {room[0]:g} x {room[1]:g} m {self.scenario}; "
+                f"at most {int(capacity)}"
+            )
+        return resolved
+
+
+def _free_area(config: WorldConfig) -> float:
+    lx, ly = config.room_size_m  # type: ignore[misc]
+    taken = sum(4 * np.prod(FURNITURE[p.kind][0]) for p in config.furniture or ())
+    return float(max(0.0, (lx - 1.2) * (ly - 1.2) - taken - 4 * np.prod(ROBOT_FOOTPRINT_HALF_M)))
+
+
+def scenario_furniture(scenario: str, room: tuple[float, float]) -> tuple[FurniturePiece, ...]:
+    """The furniture of a named scenario in a room of the given size."""
+    lx, ly = room
+    if scenario == "reception":
+        chairs = tuple(FurniturePiece("chair", (2.0 + 0.7 * k, ly - 0.6), -np.pi / 2) for k in range(5))
+        return (
+            FurniturePiece("reception_desk", (lx - 3.0, ly / 2 + 2.5), np.pi / 2),
+            FurniturePiece("table", (3.4, ly - 1.6)),
+            FurniturePiece("plant", (0.6, 0.6)),
+            FurniturePiece("plant", (lx - 0.6, ly - 0.6)),
+            FurniturePiece("plant", (0.6, ly - 0.6)),
+            *chairs,
+        )
+    if scenario == "waiting_room":
+        rows = tuple(
+            FurniturePiece("chair", (4.0 + 0.6 * k, 2.0 + 2.2 * row), np.pi / 2) for row in range(3) for k in range(6)
+        )
+        return (
+            FurniturePiece("table", (lx / 2 + 3.0, ly / 2)),
+            FurniturePiece("plant", (0.6, 0.6)),
+            FurniturePiece("plant", (0.6, ly - 0.6)),
+            *rows,
+        )
+    return (
+        FurniturePiece("bench", (4.0, 0.35)),
+        FurniturePiece("bench", (10.0, ly - 0.35), np.pi),
+        FurniturePiece("plant", (7.0, 0.35)),
+    )
+
+
+def _add_furniture(worldbody: mjcf.Element, piece: FurniturePiece, index: int) -> None:
+    (hx, hy), height = FURNITURE[piece.kind]
+    wood, metal, green = (0.55, 0.38, 0.22, 1), (0.35, 0.36, 0.38, 1), (0.2, 0.5, 0.22, 1)
+    quat = [np.cos(piece.yaw / 2), 0, 0, np.sin(piece.yaw / 2)]
+    body = worldbody.add("body", name=f"furniture{index}_{piece.kind}", pos=[*piece.centre, 0], quat=quat)
+    if piece.kind == "plant":
+        body.add("geom", type="cylinder", size=[0.2, 0.2], pos=[0, 0, 0.2], rgba=(0.6, 0.35, 0.25, 1))
+        body.add("geom", type="ellipsoid", size=[hx, hy, 0.45], pos=[0, 0, 0.85], rgba=green)
+    elif piece.kind == "chair":
+        body.add("geom", type="box", size=[hx, hy, 0.03], pos=[0, 0, 0.45], rgba=(0.2, 0.3, 0.55, 1))
+        body.add("geom", type="box", size=[0.03, hy, 0.22], pos=[-hx + 0.03, 0, 0.7], rgba=(0.2, 0.3, 0.55, 1))
+        body.add("geom", type="box", size=[hx * 0.9, hy * 0.9, 0.21], pos=[0, 0, 0.21], rgba=metal)
+    else:
+        top = 0.025
+        body.add("geom", type="box", size=[hx, hy, top], pos=[0, 0, height - top], rgba=wood)
+        body.add(
+            "geom",
+            type="box",
+            size=[hx * 0.92, hy * 0.85, (height - 2 * top) / 2],
+            pos=[0, 0, (height - 2 * top) / 2],
+            rgba=(0.85, 0.83, 0.8, 1) if piece.kind == "reception_desk" else metal,
+        )
+
+
+def build_world_mjcf(config: WorldConfig, looks: list[PersonLook]) -> mjcf.RootElement:
+    """The world's MJCF: room, lights, furniture, ARI (free base), people (mocap avatars)."""
+    lx, ly = config.room_size_m  # type: ignore[misc]
+    arena = mjcf.RootElement(model=f"ari_world_{config.scenario}")
+    arena.compiler.angle = "radian"
+    arena.option.timestep = 0.002
+    arena.option.integrator = "implicitfast"
+    arena.option.flag.autoreset = "disable"
+    visual_global = getattr(arena.visual, "global")
+    visual_global.offwidth, visual_global.offheight = 1920, 1080
+    arena.visual.headlight.ambient = (0.3, 0.3, 0.3)
+    arena.visual.headlight.diffuse = (0.25, 0.25, 0.25)
+    arena.visual.headlight.specular = (0, 0, 0)
+    floor_texture = arena.asset.add(
+        "texture",
+        name="floor",
+        type="2d",
+        builtin="checker",
+        width=512,
+        height=512,
+        rgb1=(0.72, 0.66, 0.58),
+        rgb2=(0.66, 0.6, 0.52),
+        mark="edge",
+        markrgb=(0.5, 0.46, 0.4),
+    )
+    floor_material = arena.asset.add("material", name="floor", texture=floor_texture, texrepeat=(lx, ly))
+    wall_material = arena.asset.add("material", name="wall", rgba=(0.9, 0.9, 0.86, 1))
+    world = arena.worldbody
+    world.add(
+        "geom", name="floor", type="plane", size=[lx / 2, ly / 2, 0.1], pos=[lx / 2, ly / 2, 0], material=floor_material
+    )
+    t = 0.05
+    for name, pos, size in (
+        ("wall_south", (lx / 2, -t, WALL_HEIGHT_M / 2), (lx / 2 + 2 * t, t, WALL_HEIGHT_M / 2)),
+        ("wall_north", (lx / 2, ly + t, WALL_HEIGHT_M / 2), (lx / 2 + 2 * t, t, WALL_HEIGHT_M / 2)),
+        ("wall_west", (-t, ly / 2, WALL_HEIGHT_M / 2), (t, ly / 2, WALL_HEIGHT_M / 2)),
+        ("wall_east", (lx + t, ly / 2, WALL_HEIGHT_M / 2), (t, ly / 2, WALL_HEIGHT_M / 2)),
+    ):
+        world.add("geom", name=name, type="box", pos=pos, size=size, material=wall_material)
+    world.add(
+        "geom",
+        name="ceiling",
+        type="box",
+        pos=[lx / 2, ly / 2, WALL_HEIGHT_M + t],
+        size=[lx / 2, ly / 2, t],
+        rgba=(0.95, 0.95, 0.95, 1),
+        contype=0,
+        conaffinity=0,
+    )
+    # Fixed lights: a soft directional key light and two ceiling lights, so views do not change shading as they turn.
+    world.add(
+        "light",
+        name="sun",
+        directional=True,
+        pos=[lx / 2, ly / 2, 6],
+        dir=[0.3, 0.2, -1],
+        diffuse=(0.5, 0.5, 0.5),
+        castshadow=True,
+    )
+    for k, x in enumerate((lx / 3, 2 * lx / 3)):
+        world.add(
+            "light",
+            name=f"ceiling{k}",
+            pos=[x, ly / 2, WALL_HEIGHT_M],
+            dir=[0, 0, -1],
+            diffuse=(0.3, 0.3, 0.3),
+            attenuation=(1, 0.05, 0),
+            castshadow=False,
+        )
+    world.add(
+        "camera",
+        name="overview",
+        pos=[0.3, 0.3, 3.8],
+        xyaxes=_look_at_xyaxes((0.3, 0.3, 3.8), (lx * 0.55, ly * 0.55, 0.6)),
+    )
+    for k, piece in enumerate(config.furniture or ()):
+        _add_furniture(world, piece, k)
+
+    robot = mjcf.from_path(str(ARI_XML))
+    robot.find("joint", "base_footprint_free_joint").remove()
+    for key in robot.keyframe.all_children():
+        key.remove()
+    base = robot.find("body", "base_footprint")
+    base.add(
+        "camera",
+        name="follow",
+        mode="trackcom",
+        pos=[2.4, -1.8, 1.6],
+        xyaxes=_look_at_xyaxes((2.4, -1.8, 1.6), (0, 0, 0.9)),
+    )
+    x, y, yaw = config.robot_pose  # type: ignore[misc]
+    frame = world.attach(robot)
+    frame.pos = [x, y, 0.0]
+    frame.quat = [np.cos(yaw / 2), 0, 0, np.sin(yaw / 2)]
+    frame.add("freejoint", name="free_joint")
+    for k, look in enumerate(looks):
+        add_avatar(world, f"person{k}", look)
+    return arena
+
+
+def _look_at_xyaxes(eye: tuple[float, ...], target: tuple[float, ...]) -> list[float]:
+    """MJCF xyaxes of a camera at `eye` looking at `target` with the world's z up."""
+    forward = np.subtract(target, eye)
+    forward /= np.linalg.norm(forward)
+    right = np.cross(forward, [0.0, 0.0, 1.0])
+    right /= np.linalg.norm(right)
+    up = np.cross(right, forward)
+    return [*right.round(6), *up.round(6)]
+
+
+class World:
+    """A composed world, stepped with ARI: people move before each control period (every people_dt_s)."""
+
+    def __init__(self, config: WorldConfig) -> None:
+        self.config = config.resolved()
+        rng = np.random.default_rng(self.config.seed)
+        self.looks = [sample_look(rng) for _ in range(self.config.num_people)]
+        self._heights = np.array([look.height_m for look in self.looks])
+        self._builds = np.array([look.build for look in self.looks])
+        arena = build_world_mjcf(self.config, self.looks)
+        self.model = mujoco.MjModel.from_xml_string(arena.to_xml_string(), arena.get_assets())
+        self.sim = Simulation(
+            self.model, control_dt_s=self.config.control_dt_s, prefix=ROBOT_PREFIX, base_pose=self.config.robot_pose
+        )
+        self.mocap = np.array(
+            [
+                [self.model.body_mocapid[self.model.body(f"person{k}_{s}").id] for s in SEGMENTS]
+                for k in range(len(self.looks))
+            ],
+            dtype=int,
+        ).reshape(len(self.looks), len(SEGMENTS))
+        self._people_every = control_substeps(self.config.control_dt_s, self.config.people_dt_s)
+        self._periods = 0
+        self.sim.before_control_period.append(self._before_control_period)
+        self.reset(self.config.seed)
+
+    @property
+    def data(self) -> mujoco.MjData:
+        """The simulation's MjData."""
+        return self.sim.data
+
+    def reset(self, seed: int | None = None) -> None:
+        """ARI home at its start pose; people at new random places, goals and groups drawn from `seed`."""
+        self.sim.reset()
+        self._periods = 0
+        rng = np.random.default_rng(seed)
+        self.crowd = Crowd(
+            self.config.room_size_m,  # type: ignore[arg-type]
+            [p.footprint for p in self.config.furniture or ()],
+            self._heights,
+            rng,
+            groups=self.config.groups,
+            robot=self.robot_footprint(),
+        )
+        self.place_people()
+        mujoco.mj_forward(self.model, self.data)
+
+    def robot_footprint(self) -> Rectangle:
+        """ARI's footprint on the floor now."""
+        x, y, yaw = self.sim.index.base_pose(self.data)
+        c, s = np.cos(yaw), np.sin(yaw)
+        cx, cy = ROBOT_FOOTPRINT_CENTRE_M
+        return Rectangle((x + c * cx - s * cy, y + s * cx + c * cy), ROBOT_FOOTPRINT_HALF_M, yaw)
+
+    def _before_control_period(self) -> None:
+        if self._periods % self._people_every == 0:
+            x, y, _ = self.sim.index.base_pose(self.data)
+            self.crowd.step(self.config.people_dt_s, self.robot_footprint(), np.array([x, y]))
+            self.place_people()
+        self._periods += 1
+
+    def place_people(self) -> None:
+        """Write every avatar segment's pose into the mocap bodies."""
+        crowd = self.crowd
+        if not self.looks:
+            return
+        state = CrowdPose(
+            x=crowd.position[:, 0],
+            y=crowd.position[:, 1],
+            heading=crowd.heading,
+            speed=np.linalg.norm(crowd.velocity, axis=1),
+            gait_phase=crowd.gait_phase,
+            speaking=crowd.speaking,
+            head_yaw=crowd.head_yaw,
+            gesture_phase=crowd.gesture_phase,
+            time_s=crowd.time_s,
+        )
+        positions, rotations = pose_segments(self._heights, self._builds, state)
+        self.data.mocap_pos[self.mocap.ravel()] = positions.reshape(-1, 3)
+        self.data.mocap_quat[self.mocap.ravel()] = matrices_to_quats(rotations).reshape(-1, 4)
