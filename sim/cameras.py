@@ -207,7 +207,8 @@ class PinholeCamera:
     """A MuJoCo camera (e.g. ARI's `head_front_camera`) with the fisheye's interface: project, render_frames.
 
     Its optical frame is the MuJoCo camera turned half a turn about x (z forward, x right, y down).
-    Depth is radial [m], like the fisheye's.
+    Depth is radial [m], like the fisheye's. Pixel coordinates, as everywhere here (OpenCV's
+    convention): pixel (i, j) has its centre at (i, j).
     """
 
     def __init__(self, model: mujoco.MjModel, camera: str, width: int = 640, height: int = 480, quality: str = "fast"):
@@ -222,7 +223,7 @@ class PinholeCamera:
         fovy = np.radians(model.cam_fovy[self.camera_id])
         self.fy = (height / 2) / np.tan(fovy / 2)
         self.fx = self.fy
-        self.cx, self.cy = width / 2, height / 2
+        self.cx, self.cy = (width - 1) / 2, (height - 1) / 2  # pixel centres at integer coordinates
         model.vis.global_.offwidth = max(model.vis.global_.offwidth, width)
         model.vis.global_.offheight = max(model.vis.global_.offheight, height)
         if quality == "fast":
@@ -231,7 +232,7 @@ class PinholeCamera:
         flags = self._renderer.scene.flags
         flags[mujoco.mjtRndFlag.mjRND_SHADOW] = quality == "full"
         flags[mujoco.mjtRndFlag.mjRND_REFLECTION] = quality == "full"
-        u, v = np.meshgrid(np.arange(width) + 0.5, np.arange(height) + 0.5)
+        u, v = np.meshgrid(np.arange(width), np.arange(height))
         self._ray_scale = np.sqrt(1 + ((u - self.cx) / self.fx) ** 2 + ((v - self.cy) / self.fy) ** 2).astype(
             np.float32
         )

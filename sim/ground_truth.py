@@ -91,18 +91,34 @@ class PeopleIndex:
         return cls(geom_person, sites)
 
 
+# 26 directions (cube faces, edges and corners) to sample each geom's surface.
+_DIRECTIONS = np.array(
+    [(x, y, z) for x in (-1, 0, 1) for y in (-1, 0, 1) for z in (-1, 0, 1) if (x, y, z) != (0, 0, 0)], float
+)
+_UNIT_DIRECTIONS = _DIRECTIONS / np.linalg.norm(_DIRECTIONS, axis=1, keepdims=True)
+
+
 def _surface_points(model: mujoco.MjModel, data: mujoco.MjData, geoms: np.ndarray) -> np.ndarray:
-    """Points spanning each geom (centre +- its half sizes along its axes), world frame, (7 * G, 3)."""
-    centres = data.geom_xpos[geoms]
-    axes = data.geom_xmat[geoms].reshape(-1, 3, 3)
-    size = model.geom_size[geoms].copy()
-    capsule = model.geom_type[geoms] == mujoco.mjtGeom.mjGEOM_CAPSULE
-    size[capsule, 1:] = size[capsule, :1]  # capsule: radius across, half length + radius along
-    size[capsule, 2] = model.geom_size[geoms][capsule, 1] + model.geom_size[geoms][capsule, 0]
-    sphere = model.geom_type[geoms] == mujoco.mjtGeom.mjGEOM_SPHERE
-    size[sphere] = size[sphere, :1]
-    offsets = [np.zeros(3)] + [sign * np.eye(3)[a] for a in range(3) for sign in (1.0, -1.0)]
-    return np.concatenate([centres + np.einsum("gij,gj->gi", axes, size * o) for o in offsets])
+    """Points on each geom's surface in 26 directions (world frame), shape (P, 3).
+
+    Ellipsoids and spheres: the semi-axes times unit directions; boxes: faces, edges and corners;
+    capsules: both end caps.
+    """
+    points = []
+    for g in geoms:
+        centre, axes, size = data.geom_xpos[g], data.geom_xmat[g].reshape(3, 3), model.geom_size[g]
+        kind = model.geom_type[g]
+        if kind == mujoco.mjtGeom.mjGEOM_CAPSULE:
+            ends = [np.array([0.0, 0.0, size[1]]), np.array([0.0, 0.0, -size[1]])]
+            local = np.concatenate([end + size[0] * _UNIT_DIRECTIONS for end in ends])
+        elif kind == mujoco.mjtGeom.mjGEOM_BOX:
+            local = _DIRECTIONS * size
+        elif kind == mujoco.mjtGeom.mjGEOM_SPHERE:
+            local = _UNIT_DIRECTIONS * size[0]
+        else:
+            local = _UNIT_DIRECTIONS * size
+        points.append(centre + local @ axes.T)
+    return np.concatenate(points) if points else np.zeros((0, 3))
 
 
 def _in_image(camera: Camera, pixels: np.ndarray) -> np.ndarray:
@@ -157,6 +173,15 @@ def people_truth(
         visible_box = None
         if len(mask_x):
             visible_box = (float(mask_x.min()), float(mask_y.min()), float(mask_x.max()), float(mask_y.max()))
+            if full_box is None:
+                full_box = visible_box
+            else:  # the whole body's box holds every pixel seen of it (samples can miss a silhouette's edge)
+                full_box = (
+                    min(full_box[0], visible_box[0]),
+                    min(full_box[1], visible_box[1]),
+                    max(full_box[2], visible_box[2]),
+                    max(full_box[3], visible_box[3]),
+                )
         visibility = 0.0
         if inside.any():
             distance = np.linalg.norm(points[front][inside], axis=1)

@@ -3,7 +3,8 @@
 Walkers head for random goals and get a new one on arrival (as in D6.5's navigation study); on
 arrival a walker may instead join a conversation group. Groups are F-formations: members stand on a
 circle around the group's centre, facing it; members leave after a while and walk on. Motion is the
-social force model; a hard step afterwards keeps every body out of walls, furniture and the robot.
+social force model; a hard step afterwards separates overlapping bodies (discs of 0.2 m) and keeps
+every body out of walls, furniture and the robot.
 Speech: within each group one member speaks at a time (turns with pauses, occasional overlaps), with
 an utterance from a small built-in corpus; people look at the current speaker, walkers near the robot
 look at it.
@@ -338,8 +339,13 @@ class Crowd:
             self.goal[person] = self.free_point()
 
     def _keep_clear(self, positions: np.ndarray, obstacles: RectangleSet) -> np.ndarray:
-        """Push every body disc out of obstacles and back inside the walls."""
+        """Separate overlapping bodies, then push every body out of obstacles and back inside the walls."""
         r = self.forces.body_radius_m
+        away = positions[:, None] - positions[None]
+        distance = np.linalg.norm(away, axis=-1)
+        np.fill_diagonal(distance, np.inf)
+        overlap = np.maximum(2 * r - distance, 0.0)  # each of a pair moves half the overlap apart
+        positions = positions + np.sum((overlap / 2 / np.maximum(distance, 1e-9))[..., None] * away, axis=1)
         return np.clip(obstacles.push_out(positions, r), r, self.room - r)
 
     def _update_heading(self, dt_s: float) -> None:

@@ -1,0 +1,152 @@
+"""Worlds: every scenario builds and steps cleanly; bad configurations fail; ground truth, sound, video."""
+
+from __future__ import annotations
+
+import json
+
+import imageio.v3 as iio
+import mujoco
+import numpy as np
+import pytest
+
+from sim.audio import SoundMapConfig, bin_centres, directions_of_arrival, sound_map
+from sim.cameras import FisheyeCamera, PinholeCamera
+from sim.errors import ConfigError
+from sim.ground_truth import OUT_OF_VIEW, VISIBLE, PeopleIndex, SequenceRecorder, people_truth
+from sim.render_world import RenderRequest, render_world
+from sim.world import SCENARIOS, World, WorldConfig
+
+
+@pytest.mark.parametrize("scenario", SCENARIOS)
+def test_every_scenario_steps_1_s_under_control_noise_without_warnings(scenario):
+    world = World(WorldConfig(scenario=scenario, num_people=3, seed=1))
+    rng = np.random.default_rng(0)
+    low, high = world.model.actuator_ctrlrange.T
+    for _ in range(100):
+        world.data.ctrl[:] = rng.uniform(low, high)
+        world.sim.step_control_period()  # raises on any MuJoCo warning
+    assert np.isfinite(world.data.qpos).all()
+
+
+@pytest.mark.parametrize(
+    ("config", "message"),
+    [
+        (WorldConfig(scenario="moon"), "unknown scenario 'moon'"),
+        (WorldConfig(room_size_m=(-3.0, 10.0)), "room_size_m"),
+        (WorldConfig(num_people=-1), "num_people"),
+        (WorldConfig(scenario="corridor", num_people=200), "do not fit"),
+        (WorldConfig(people_dt_s=0.015), "whole multiple"),
+    ],
+)
+def test_bad_configurations_fail_with_a_clear_message(config, message):
+    with pytest.raises(ConfigError, match=message):
+        config.resolved()
+
+
+def test_same_seed_same_people_and_same_images():
+    worlds = [World(WorldConfig(num_people=3, seed=5)) for _ in range(2)]
+    images = []
+    for world in worlds:
+        for _ in range(50):
+            world.sim.step_control_period()
+        camera = FisheyeCamera(world.model, "ari/front_fisheye_camera", 160, 90)
+        images.append(camera.render(world.data))
+        camera.close()
+    np.testing.assert_array_equal(worlds[0].crowd.position, worlds[1].crowd.position)
+    np.testing.assert_array_equal(images[0], images[1])
+    worlds[0].reset(seed=6)
+    assert not np.allclose(worlds[0].crowd.position, worlds[1].crowd.position)
+
+
+@pytest.fixture(scope="module")
+def facing_world():
+    """ARI at (2, 5) facing +x, people placed in front of it."""
+    world = World(WorldConfig(num_people=3, seed=2, robot_pose=(2.0, 5.0, 0.0), groups=0))
+    world.crowd.position[:] = [[4.0, 5.0], [5.5, 4.4], [3.5, 6.3]]
+    world.crowd.heading[:] = np.pi
+    world.place_people()
+    mujoco.mj_forward(world.model, world.data)
+    return world
+
+
+def test_ground_truth_boxes_contain_their_masks_and_landmarks_lie_on_the_avatar(facing_world):
+    world = facing_world
+    index = PeopleIndex.build(world.model, 3)
+    for camera in (
+        FisheyeCamera(world.model, "ari/front_fisheye_camera", 800, 448),
+        PinholeCamera(world.model, "ari/head_front_camera", 320, 240),
+    ):
+        frames = camera.render_frames(world.data)
+        truths = people_truth(world.model, world.data, camera, frames, index, np.array([True, False, False]))
+        mask_owner = np.where(frames.segmentation >= 0, index.geom_person[np.maximum(frames.segmentation, 0)], -1)
+        for truth in truths:
+            ys, xs = np.nonzero(mask_owner == truth.track_id - 1)
+            if truth.visible_box is None:
+                assert len(xs) == 0
+                continue
+            x0, y0, x1, y1 = truth.visible_box
+            assert (xs.min(), ys.min(), xs.max(), ys.max()) == (x0, y0, x1, y1)
+            fx0, fy0, fx1, fy1 = truth.full_box
+            assert fx0 <= x0 and fy0 <= y0 and fx1 >= x1 and fy1 >= y1  # the full box holds the visible one
+            assert 0 < truth.visibility <= 1
+            visible = truth.landmark_flags == VISIBLE
+            px = np.round(truth.landmarks[visible]).astype(int)
+            owners = mask_owner[np.clip(px[:, 1], 0, camera.height - 1), np.clip(px[:, 0], 0, camera.width - 1)]
+            assert np.mean(owners == truth.track_id - 1) > 0.6  # visible landmarks sit on their own avatar
+        assert truths[0].speaking and not truths[1].speaking
+        camera.close()
+
+
+def test_landmarks_behind_the_camera_are_out_of_view(facing_world):
+    world = facing_world
+    camera = PinholeCamera(world.model, "ari/head_front_camera", 160, 120)
+    world.crowd.position[0] = [1.0, 5.0]  # behind ARI
+    world.place_people()
+    mujoco.mj_forward(world.model, world.data)
+    frames = camera.render_frames(world.data)
+    truths = people_truth(world.model, world.data, camera, frames, PeopleIndex.build(world.model, 3), np.zeros(3, bool))
+    assert np.all(truths[0].landmark_flags == OUT_OF_VIEW) and truths[0].full_box is None
+    camera.close()
+
+
+def test_sound_map_peaks_at_the_speaker():
+    config = SoundMapConfig(doa_noise_rad=0.0, clutter=0.0)
+    mouths = np.array([[3.0, 3.0, 1.5], [0.0, -4.0, 1.6]])
+    azimuth, elevation = directions_of_arrival(mouths, (0.0, 0.0, 0.0))
+    sound = sound_map(
+        config, mouths, np.array([1, 2]), np.array([True, False]), (0.0, 0.0, 0.0), np.random.default_rng(0)
+    )
+    assert sound.heatmap.shape == (14, 8) and sound.heatmap.max() == pytest.approx(1.0)
+    a, e = np.unravel_index(np.argmax(sound.heatmap), sound.heatmap.shape)
+    centres_a, centres_e = bin_centres(config)
+    width_a, width_e = np.diff(centres_a)[0], np.diff(centres_e)[0]
+    assert abs(centres_a[a] - azimuth[0]) <= width_a and abs(centres_e[e] - elevation[0]) <= width_e
+    assert azimuth[0] == pytest.approx(np.arctan2(3.0, 3.0 + 0.12173), abs=1e-9)  # to ARI's left
+    assert [d[0] for d in sound.directions] == [1]
+    silent = sound_map(config, mouths, np.array([1, 2]), np.zeros(2, bool), (0.0, 0.0, 0.0), np.random.default_rng(0))
+    assert silent.heatmap.max() == 0.0 and silent.directions == []
+
+
+def test_render_video_has_requested_frames_and_exports_ground_truth(tmp_path):
+    request = RenderRequest(
+        world=WorldConfig(num_people=2, seed=3), seconds=0.5, fps=10.0, annotate=True, export_gt=tmp_path / "gt"
+    )
+    video = render_world(request, tmp_path / "world.mp4")
+    frames = list(iio.imiter(video))
+    assert len(frames) == 5
+    assert frames[0].shape == (448, 800 + 600 + 800 + 448, 3)
+    rows = (tmp_path / "gt" / "fisheye" / "gt" / "gt.txt").read_text().split()
+    assert all(len(row.split(",")) == 9 for row in rows)
+    coco = json.loads((tmp_path / "gt" / "head" / "keypoints.json").read_text())
+    assert len(coco["images"]) == 5 and len(coco["categories"][0]["keypoints"]) == 18
+
+
+def test_render_rejects_unknown_views():
+    with pytest.raises(ConfigError, match="unknown view"):
+        RenderRequest(world=WorldConfig(), seconds=1.0, views=("thermal",)).validate()
+
+
+def test_recorder_writes_mot_rows():
+    recorder = SequenceRecorder("cam", 100, 100)
+    recorder.add([])
+    assert recorder.mot_lines() == [] and recorder.coco()["annotations"] == []
