@@ -1,9 +1,10 @@
 """`ari-twin render`: a world's views as one synchronised video, with optional ground-truth overlays.
 
 Views: ARI's torso fisheye (800 x 448), its head camera (600 x 448: 80 deg wide at the model's
-64.4 deg vertical field of view), and an external observer camera (800 x 448), side by side; with --annotate, boxes, track ids, skeletons and a speaker marker
-on the cameras, and the sound map as a fourth panel. ARI stands still and turns its head toward the
-strongest sound source. --export-gt writes MOTChallenge and COCO-keypoints files per camera.
+64.4 deg vertical field of view), and an external observer camera (800 x 448), side by side. With
+--annotate: boxes, track ids, skeletons and a speaker marker on the cameras, and the sound map as a
+fourth panel. ARI stands still and turns its head toward the strongest sound source. --export-gt
+writes MOTChallenge and COCO-keypoints files per camera.
 """
 
 from __future__ import annotations
