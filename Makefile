@@ -25,6 +25,7 @@ bench: $(STAMP)
 	$(PY) -m benchmarks.run_all
 	$(PY) -m benchmarks.foundation_accuracy
 	$(PY) -m benchmarks.gesture_retarget
+	$(PY) -m benchmarks.world
 
 clean:
 	rm -rf $(VENV) build *.egg-info

@@ -204,7 +204,7 @@ def build_world_mjcf(config: WorldConfig, looks: list[PersonLook]) -> mjcf.RootE
         type="box",
         pos=[lx / 2, ly / 2, WALL_HEIGHT_M + t],
         size=[lx / 2, ly / 2, t],
-        rgba=(0.95, 0.95, 0.95, 1),
+        material=arena.asset.add("material", name="ceiling", rgba=(0.95, 0.95, 0.95, 1), emission=0.4),
         contype=0,
         conaffinity=0,
     )
@@ -231,8 +231,8 @@ def build_world_mjcf(config: WorldConfig, looks: list[PersonLook]) -> mjcf.RootE
     world.add(
         "camera",
         name="overview",
-        pos=[0.3, 0.3, 3.8],
-        xyaxes=_look_at_xyaxes((0.3, 0.3, 3.8), (lx * 0.55, ly * 0.55, 0.6)),
+        pos=[0.3, 0.3, 2.45],
+        xyaxes=_look_at_xyaxes((0.3, 0.3, 2.45), (lx * 0.55, ly * 0.55, 0.6)),
     )
     for k, piece in enumerate(config.furniture or ()):
         _add_furniture(world, piece, k)
