@@ -1,0 +1,5 @@
+"""gymnasium environments of the learning core; importing this package registers their ids."""
+
+from gymnasium.envs.registration import register
+
+register(id="Racer-v0", entry_point="learning.envs.racer:RacerEnv", max_episode_steps=200)

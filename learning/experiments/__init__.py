@@ -1,0 +1,1 @@
+"""Experiments: each reads a config, trains, and writes config, metrics and plots next to each other."""

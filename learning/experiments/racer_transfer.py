@@ -1,0 +1,200 @@
+"""D6.5's racer comparison: QL, SF-QL and SFR-QL over sequential tasks with GPI transfer.
+
+Run: `python -m learning.experiments.racer_transfer [--tasks 8 --steps-per-task 8000 --runs 5 --workers 2 --out DIR]`.
+Every run draws its own task sequence (the same for all agents of that run) from the seed; runs and
+agents are independent jobs, run in parallel local processes (one torch thread each); the same
+seeds give the same results whatever the number of workers. Writes the resolved config, per-episode
+returns, a summary with mean +- standard error and Welch's t-tests, and a plot.
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import json
+import multiprocessing
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import torch
+from tqdm import tqdm
+
+from learning.envs.racer import EPISODE_STEPS, RacerEnv, RacerTask
+from learning.rl.successor import ALGORITHMS, TransferConfig, make_agent
+from sim.atomic import atomic_output
+
+
+@dataclass(frozen=True, kw_only=True)
+class RacerTransferConfig:
+    """The experiment: which agents, how many tasks, steps per task, runs, seed, workers."""
+
+    agents: tuple[str, ...] = ALGORITHMS
+    tasks: int = 8  # D6.5: 37
+    steps_per_task: int = 8000
+    runs: int = 5  # D6.5: 10
+    seed: int = 0
+    workers: int = 2
+    agent: TransferConfig = field(default_factory=TransferConfig)
+
+    def validate(self) -> None:
+        """Raise ValueError before any training on bad values."""
+        unknown = [a for a in self.agents if a not in ALGORITHMS]
+        if unknown:
+            raise ValueError(f"unknown algorithm(s) {unknown}; valid: {', '.join(ALGORITHMS)}")
+        if self.tasks < 1 or self.runs < 1 or self.workers < 1:
+            raise ValueError(f"tasks, runs and workers must be >= 1, got {self.tasks}, {self.runs}, {self.workers}")
+        if self.steps_per_task < EPISODE_STEPS or self.steps_per_task % EPISODE_STEPS:
+            raise ValueError(
+                f"steps_per_task must be a positive multiple of {EPISODE_STEPS}, got {self.steps_per_task}"
+            )
+        self.agent.validate()
+
+
+def task_sequence(config: RacerTransferConfig, run: int) -> list[RacerTask]:
+    """The tasks of one run, drawn from (seed, run) only."""
+    rng = np.random.default_rng([config.seed, run])
+    return [RacerTask.sample(rng) for _ in range(config.tasks)]
+
+
+def run_agent(config: RacerTransferConfig, algorithm: str, run: int) -> list[float]:
+    """Episode returns (tasks * episodes per task,) of one agent in one run."""
+    torch.set_num_threads(1)
+    env = RacerEnv()
+    agent = make_agent(algorithm, 120, 3, 3, config.agent, seed=config.seed * 1000 + run)
+    returns = []
+    episode = 0
+    for task in task_sequence(config, run):
+        agent.start_task(task)
+        for _ in range(config.steps_per_task // EPISODE_STEPS):
+            state, _ = env.reset(seed=config.seed * 100_000 + run * 1000 + episode, options={"task": task})
+            total = 0.0
+            for _ in range(EPISODE_STEPS):
+                action = agent.act(state)
+                next_state, reward, _, _, info = env.step(action)
+                agent.observe(state, action, reward, next_state, info["features"])
+                state = next_state
+                total += reward
+            returns.append(total)
+            episode += 1
+    return returns
+
+
+def _job(args: tuple[RacerTransferConfig, str, int]) -> tuple[str, int, list[float]]:
+    config, algorithm, run = args
+    return algorithm, run, run_agent(config, algorithm, run)
+
+
+def summarise(config: RacerTransferConfig, returns: dict[str, np.ndarray]) -> dict:
+    """Mean +- standard error over runs of the average return per episode, per task and overall; t-tests."""
+    from scipy import stats
+
+    episodes = config.steps_per_task // EPISODE_STEPS
+    summary: dict = {"agents": {}, "tests": {}}
+    for name, r in returns.items():  # r: (runs, tasks * episodes)
+        per_run = r.mean(axis=1)
+        per_task = r.reshape(len(r), config.tasks, episodes).mean(axis=2)
+        summary["agents"][name] = {
+            "mean_return": float(per_run.mean()),
+            "standard_error": float(per_run.std(ddof=1) / np.sqrt(len(per_run))) if len(per_run) > 1 else 0.0,
+            "per_task_mean": per_task.mean(axis=0).round(2).tolist(),
+        }
+    names = list(returns)
+    for i, a in enumerate(names):
+        for b in names[i + 1 :]:
+            if len(returns[a]) > 1:
+                test = stats.ttest_ind(returns[a].mean(axis=1), returns[b].mean(axis=1), equal_var=False)
+                summary["tests"][f"{a} vs {b}"] = {"t": float(test.statistic), "p": float(test.pvalue)}
+    return summary
+
+
+def plot(config: RacerTransferConfig, returns: dict[str, np.ndarray], path: Path) -> None:
+    """Average return per episode over environment steps, mean +- standard error over runs."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(9, 4))
+    for name, r in returns.items():
+        steps = (np.arange(r.shape[1]) + 1) * EPISODE_STEPS
+        mean = r.mean(axis=0)
+        error = r.std(axis=0, ddof=1) / np.sqrt(len(r)) if len(r) > 1 else np.zeros_like(mean)
+        ax.plot(steps, mean, label=name)
+        ax.fill_between(steps, mean - error, mean + error, alpha=0.25)
+    for k in range(1, config.tasks):
+        ax.axvline(k * config.steps_per_task, color="grey", lw=0.5, ls=":")
+    ax.set_xlabel("environment steps (dotted: a new task)")
+    ax.set_ylabel("return per episode")
+    ax.set_title(f"Racer: {config.tasks} sequential tasks, {config.runs} runs (mean ± s.e.)")
+    ax.legend()
+    fig.tight_layout()
+    with atomic_output(path) as tmp:
+        fig.savefig(tmp, dpi=120)
+    plt.close(fig)
+
+
+def run_experiment(config: RacerTransferConfig, out: Path) -> dict:
+    """Run every (agent, run) job and write config.json, returns.json, summary.json and returns.png into out."""
+    config.validate()
+    out.mkdir(parents=True, exist_ok=True)
+    with atomic_output(out / "config.json") as tmp:
+        tmp.write_text(json.dumps(dataclasses.asdict(config), indent=2))
+    jobs = [(config, name, run) for run in range(config.runs) for name in config.agents]
+    results: dict[str, dict[int, list[float]]] = {name: {} for name in config.agents}
+    if config.workers == 1:
+        iterator = map(_job, jobs)
+        pool = None
+    else:
+        pool = multiprocessing.get_context("spawn").Pool(config.workers)
+        iterator = pool.imap_unordered(_job, jobs)
+    try:
+        for name, run, returns in tqdm(iterator, total=len(jobs), desc="racer jobs", unit="job"):
+            results[name][run] = returns
+    finally:
+        if pool is not None:
+            pool.close()
+            pool.join()
+    arrays = {name: np.array([runs[r] for r in sorted(runs)]) for name, runs in results.items()}
+    with atomic_output(out / "returns.json") as tmp:
+        tmp.write_text(json.dumps({name: a.round(3).tolist() for name, a in arrays.items()}))
+    summary = summarise(config, arrays)
+    summary["command"] = (
+        "python -m learning.experiments.racer_transfer "
+        f"--tasks {config.tasks} --steps-per-task {config.steps_per_task} --runs {config.runs} --seed {config.seed}"
+    )
+    with atomic_output(out / "summary.json") as tmp:
+        tmp.write_text(json.dumps(summary, indent=2))
+    plot(config, arrays, out / "returns.png")
+    return summary
+
+
+def main() -> None:
+    """Command line."""
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    defaults = RacerTransferConfig()
+    parser.add_argument("--tasks", type=int, default=defaults.tasks)
+    parser.add_argument("--steps-per-task", type=int, default=defaults.steps_per_task)
+    parser.add_argument("--runs", type=int, default=defaults.runs)
+    parser.add_argument("--seed", type=int, default=defaults.seed)
+    parser.add_argument("--workers", type=int, default=defaults.workers)
+    parser.add_argument("--agents", default=",".join(defaults.agents))
+    parser.add_argument("--out", type=Path, default=Path("results/racer_transfer"))
+    args = parser.parse_args()
+    config = RacerTransferConfig(
+        agents=tuple(a.strip() for a in args.agents.split(",")),
+        tasks=args.tasks,
+        steps_per_task=args.steps_per_task,
+        runs=args.runs,
+        seed=args.seed,
+        workers=args.workers,
+    )
+    summary = run_experiment(config, args.out)
+    for name, s in summary["agents"].items():
+        print(f"{name:7s} mean return per episode {s['mean_return']:.1f} ± {s['standard_error']:.1f}")
+    for pair, test in summary["tests"].items():
+        print(f"{pair}: t = {test['t']:.2f}, p = {test['p']:.3g}")
+
+
+if __name__ == "__main__":
+    main()

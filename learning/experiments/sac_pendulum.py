@@ -1,0 +1,183 @@
+"""Validate our SAC on gymnasium's Pendulum-v1, and compare it with Stable-Baselines3's SAC on the same budget.
+
+Run: `python -m learning.experiments.sac_pendulum [--steps 20000 --seeds 0,1,2 --out results/sac_pendulum]`.
+Both agents: 2 x 256 networks, learning rate 3e-4, batch 256, 1,000 random steps first, one update per
+step, automatic entropy tuning. Evaluation: 5 deterministic episodes every 2,000 steps. Writes the
+config, the evaluation curves, the final returns and wall times, and a plot. SB3 is optional
+(`pip install stable-baselines3`); without it only our SAC runs.
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import json
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import gymnasium as gym
+import numpy as np
+import torch
+from tqdm import tqdm
+
+from learning.rl.replay import ReplayBuffer
+from learning.rl.sac import SAC, SACConfig
+from sim.atomic import atomic_output
+
+
+@dataclass(frozen=True, kw_only=True)
+class PendulumConfig:
+    """The validation run."""
+
+    steps: int = 20_000
+    seeds: tuple[int, ...] = (0, 1, 2)
+    random_steps: int = 1000
+    eval_every: int = 2000
+    eval_episodes: int = 5
+    sac: SACConfig = dataclasses.field(default_factory=SACConfig)
+
+
+def evaluate(policy, seed: int, episodes: int) -> float:
+    """Mean return of deterministic episodes; policy maps an observation to an action in [-2, 2]."""
+    env = gym.make("Pendulum-v1")
+    returns = []
+    for k in range(episodes):
+        obs, _ = env.reset(seed=10_000 + seed * 100 + k)
+        total, done = 0.0, False
+        while not done:
+            obs, reward, terminated, truncated, _ = env.step(policy(obs))
+            total += float(reward)
+            done = terminated or truncated
+        returns.append(total)
+    return float(np.mean(returns))
+
+
+def train_ours(config: PendulumConfig, seed: int) -> dict:
+    """Our SAC on Pendulum-v1: evaluation curve, final return, wall time and updates per second."""
+    torch.set_num_threads(1)
+    env = gym.make("Pendulum-v1")
+    agent = SAC(3, 1, config.sac, seed=seed)
+    rng = np.random.default_rng(seed)
+    buffer = ReplayBuffer(config.steps, {"obs": (3,), "action": (1,), "reward": (), "next_obs": (3,), "done": ()})
+    obs, _ = env.reset(seed=seed)
+    curve, update_time = [], 0.0
+    start = time.perf_counter()
+    for step in tqdm(range(1, config.steps + 1), desc=f"SAC seed {seed}", unit="step", leave=False):
+        action = rng.uniform(-1, 1, 1) if step <= config.random_steps else agent.act(obs)
+        next_obs, reward, terminated, truncated, _ = env.step(2.0 * action)
+        buffer.add(obs=obs, action=action, reward=reward, next_obs=next_obs, done=float(terminated))
+        obs = next_obs
+        if terminated or truncated:
+            obs, _ = env.reset()
+        if step > config.random_steps:
+            t = time.perf_counter()
+            agent.update(buffer.sample(config.sac.batch_size, rng))
+            update_time += time.perf_counter() - t
+        if step % config.eval_every == 0:
+            curve.append((step, evaluate(lambda o: 2.0 * agent.act(o, deterministic=True), seed, config.eval_episodes)))
+    return {
+        "curve": curve,
+        "final_return": curve[-1][1],
+        "wall_s": time.perf_counter() - start,
+        "updates_per_s": agent.updates / max(update_time, 1e-9),
+    }
+
+
+def train_sb3(config: PendulumConfig, seed: int) -> dict | None:
+    """Stable-Baselines3's SAC with the same budget and sizes, or None if SB3 is not installed."""
+    try:
+        from stable_baselines3 import SAC as SB3SAC
+        from stable_baselines3.common.callbacks import BaseCallback
+    except ImportError:
+        return None
+    torch.set_num_threads(1)
+    curve: list[tuple[int, float]] = []
+
+    class Evaluate(BaseCallback):
+        def _on_step(self) -> bool:
+            if self.num_timesteps % config.eval_every == 0:
+                policy = lambda o: model.predict(o, deterministic=True)[0]  # noqa: E731
+                curve.append((self.num_timesteps, evaluate(policy, seed, config.eval_episodes)))
+            return True
+
+    c = config.sac
+    model = SB3SAC(
+        "MlpPolicy",
+        gym.make("Pendulum-v1"),
+        learning_rate=c.learning_rate,
+        buffer_size=config.steps,
+        learning_starts=config.random_steps,
+        batch_size=c.batch_size,
+        tau=c.polyak,
+        gamma=c.discount,
+        train_freq=1,
+        gradient_steps=1,
+        ent_coef="auto",
+        policy_kwargs={"net_arch": list(c.hidden)},
+        seed=seed,
+        device="cpu",
+        verbose=0,
+    )
+    start = time.perf_counter()
+    model.learn(total_timesteps=config.steps, callback=Evaluate())
+    wall = time.perf_counter() - start
+    return {"curve": curve, "final_return": curve[-1][1], "wall_s": wall}
+
+
+def main() -> None:
+    """Command line: train both, write results."""
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument("--steps", type=int, default=20_000)
+    parser.add_argument("--seeds", default="0,1,2")
+    parser.add_argument("--out", type=Path, default=Path("results/sac_pendulum"))
+    args = parser.parse_args()
+    config = PendulumConfig(steps=args.steps, seeds=tuple(int(s) for s in args.seeds.split(",")))
+    args.out.mkdir(parents=True, exist_ok=True)
+    with atomic_output(args.out / "config.json") as tmp:
+        tmp.write_text(json.dumps(dataclasses.asdict(config), indent=2))
+    results = {"ours": {s: train_ours(config, s) for s in config.seeds}}
+    sb3 = {s: train_sb3(config, s) for s in config.seeds}
+    if all(v is not None for v in sb3.values()):
+        results["sb3"] = sb3
+    summary = {
+        name: {
+            "final_returns": [r["final_return"] for r in runs.values()],
+            "mean_final_return": float(np.mean([r["final_return"] for r in runs.values()])),
+            "mean_wall_s": float(np.mean([r["wall_s"] for r in runs.values()])),
+        }
+        for name, runs in results.items()
+    }
+    summary["ours"]["updates_per_s"] = float(np.mean([r["updates_per_s"] for r in results["ours"].values()]))
+    summary["command"] = f"python -m learning.experiments.sac_pendulum --steps {config.steps} --seeds {args.seeds}"
+    with atomic_output(args.out / "results.json") as tmp:
+        tmp.write_text(json.dumps({"summary": summary, "runs": results}, indent=2))
+    _plot(results, args.out / "curves.png")
+    for name in results:
+        print(f"{name}: final returns {summary[name]['final_returns']}, mean {summary[name]['mean_final_return']:.1f}")
+
+
+def _plot(results: dict, path: Path) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(7, 4))
+    for (name, runs), colour in zip(results.items(), ("tab:blue", "tab:orange")):
+        for k, run in enumerate(runs.values()):
+            steps, returns = zip(*run["curve"])
+            ax.plot(steps, returns, color=colour, alpha=0.8, label=name if k == 0 else None)
+    ax.axhline(-250, color="grey", ls=":", label="target -250")
+    ax.set_xlabel("environment steps")
+    ax.set_ylabel("evaluation return (5 episodes)")
+    ax.set_title("SAC on Pendulum-v1 (one line per seed)")
+    ax.legend()
+    fig.tight_layout()
+    with atomic_output(path) as tmp:
+        fig.savefig(tmp, dpi=120)
+    plt.close(fig)
+
+
+if __name__ == "__main__":
+    main()

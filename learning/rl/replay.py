@@ -1,0 +1,51 @@
+"""A uniform replay buffer of fixed capacity, sampled with an explicit generator."""
+
+from __future__ import annotations
+
+import numpy as np
+
+
+class ReplayBuffer:
+    """Stores named arrays per transition, e.g. state (S,), action (), reward (), next_state (S,), done ()."""
+
+    def __init__(
+        self, capacity: int, shapes: dict[str, tuple[int, ...]], dtypes: dict[str, type] | None = None
+    ) -> None:
+        if capacity < 1:
+            raise ValueError(f"replay capacity must be >= 1, got {capacity}")
+        dtypes = dtypes or {}
+        self.capacity = capacity
+        self.arrays = {k: np.zeros((capacity, *s), dtype=dtypes.get(k, np.float32)) for k, s in shapes.items()}
+        self.size = 0
+        self._next = 0
+
+    def add(self, **transition: np.ndarray | float | int) -> None:
+        """Append one transition (all fields), overwriting the oldest when full."""
+        missing = set(self.arrays) - set(transition)
+        if missing:
+            raise KeyError(f"transition lacks {sorted(missing)}")
+        for key, value in transition.items():
+            self.arrays[key][self._next] = value
+        self._next = (self._next + 1) % self.capacity
+        self.size = min(self.size + 1, self.capacity)
+
+    def sample(self, batch: int, rng: np.random.Generator) -> dict[str, np.ndarray]:
+        """A batch drawn uniformly with replacement."""
+        if self.size == 0:
+            raise ValueError("cannot sample an empty replay buffer")
+        index = rng.integers(0, self.size, size=batch)
+        return {k: v[index] for k, v in self.arrays.items()}
+
+    def state_dict(self) -> dict:
+        """Contents for checkpoints."""
+        return {
+            "arrays": {k: v[: self.size].copy() for k, v in self.arrays.items()},
+            "next": self._next,
+            "size": self.size,
+        }
+
+    def load_state_dict(self, state: dict) -> None:
+        """Restore from state_dict()."""
+        self.size, self._next = int(state["size"]), int(state["next"])
+        for k, v in state["arrays"].items():
+            self.arrays[k][: self.size] = v

@@ -1,0 +1,193 @@
+"""Soft actor-critic (Haarnoja et al. 2018): twin Q networks with targets, automatic entropy tuning,
+a tanh-squashed Gaussian policy. Continuous actions in [-1, 1]^d (scale them in the environment wrapper).
+
+Checkpoints hold networks, optimisers, the entropy temperature and the step count; they are written
+atomically and read with `torch.load(weights_only=True)`.
+"""
+
+from __future__ import annotations
+
+import pickle
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import torch
+from torch import nn
+
+from learning.rl.networks import mlp
+from sim.atomic import atomic_output
+from sim.errors import AriTwinError
+
+LOG_STD_RANGE = (-20.0, 2.0)
+
+
+class CheckpointError(AriTwinError):
+    """A checkpoint is missing, corrupt, or does not fit the agent."""
+
+
+@dataclass(frozen=True, kw_only=True)
+class SACConfig:
+    """Hyperparameters (defaults from Haarnoja et al. 2018)."""
+
+    hidden: tuple[int, ...] = (256, 256)
+    learning_rate: float = 3e-4
+    discount: float = 0.99
+    polyak: float = 0.005  # tau
+    batch_size: int = 256
+    initial_alpha: float = 1.0
+    target_entropy: float | None = None  # default: -action dimension
+
+    def validate(self) -> None:
+        """Raise ValueError on out-of-range values."""
+        if min(self.hidden, default=1) < 1 or self.batch_size < 1:
+            raise ValueError(f"network sizes and batch must be >= 1, got {self.hidden}, {self.batch_size}")
+        if not 0 < self.polyak <= 1 or not 0 <= self.discount < 1 or self.learning_rate <= 0:
+            raise ValueError("polyak must be in (0, 1], discount in [0, 1), learning_rate > 0")
+
+
+class SquashedGaussianActor(nn.Module):
+    """pi(a | s) = tanh(N(mu(s), sigma(s))); returns actions in [-1, 1] and their log-probabilities."""
+
+    def __init__(self, observations: int, actions: int, hidden: tuple[int, ...]) -> None:
+        super().__init__()
+        self.body = (
+            mlp(observations, hidden[:-1], hidden[-1]) if len(hidden) > 1 else nn.Linear(observations, hidden[0])
+        )
+        self.head = nn.Linear(hidden[-1], 2 * actions)
+
+    def forward(self, obs: torch.Tensor, deterministic: bool = False) -> tuple[torch.Tensor, torch.Tensor]:
+        """(action (B, d), log pi (B,))."""
+        mean, log_std = self.head(torch.relu(self.body(obs))).chunk(2, dim=-1)
+        std = log_std.clamp(*LOG_STD_RANGE).exp()
+        u = mean if deterministic else mean + std * torch.randn_like(mean)
+        log_prob = torch.distributions.Normal(mean, std).log_prob(u).sum(-1)
+        # tanh change of variables, in the numerically stable form log(1 - tanh(u)^2) = 2 (log 2 - u - softplus(-2u))
+        log_prob = log_prob - (2 * (np.log(2.0) - u - nn.functional.softplus(-2 * u))).sum(-1)
+        return torch.tanh(u), log_prob
+
+
+class TwinCritic(nn.Module):
+    """Two Q networks Q_i(s, a), (B,) each."""
+
+    def __init__(self, observations: int, actions: int, hidden: tuple[int, ...]) -> None:
+        super().__init__()
+        self.q1 = mlp(observations + actions, hidden, 1)
+        self.q2 = mlp(observations + actions, hidden, 1)
+
+    def forward(self, obs: torch.Tensor, action: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+        x = torch.cat([obs, action], dim=-1)
+        return self.q1(x)[:, 0], self.q2(x)[:, 0]
+
+
+class SAC:
+    """The agent: act(), update(batch), save()/load()."""
+
+    def __init__(self, observations: int, actions: int, config: SACConfig | None = None, seed: int = 0) -> None:
+        self.config = config or SACConfig()
+        self.config.validate()
+        torch.manual_seed(seed)
+        c = self.config
+        self.actor = SquashedGaussianActor(observations, actions, c.hidden)
+        self.critic = TwinCritic(observations, actions, c.hidden)
+        self.critic_target = TwinCritic(observations, actions, c.hidden)
+        self.critic_target.load_state_dict(self.critic.state_dict())
+        self.critic_target.requires_grad_(False)
+        self.log_alpha = torch.tensor(np.log(c.initial_alpha), dtype=torch.float32, requires_grad=True)
+        self.target_entropy = -float(actions) if c.target_entropy is None else c.target_entropy
+        self.actor_optimizer = torch.optim.Adam(self.actor.parameters(), lr=c.learning_rate)
+        self.critic_optimizer = torch.optim.Adam(self.critic.parameters(), lr=c.learning_rate)
+        self.alpha_optimizer = torch.optim.Adam([self.log_alpha], lr=c.learning_rate)
+        self.updates = 0
+        self.shape = (observations, actions)
+
+    @property
+    def alpha(self) -> float:
+        """The entropy temperature."""
+        return float(self.log_alpha.detach().exp())
+
+    def act(self, obs: np.ndarray, deterministic: bool = False) -> np.ndarray:
+        """An action (d,) in [-1, 1] for one observation."""
+        with torch.no_grad():
+            action, _ = self.actor(torch.as_tensor(obs, dtype=torch.float32)[None], deterministic)
+        return action[0].numpy()
+
+    def update(self, batch: dict[str, np.ndarray]) -> dict[str, float]:
+        """One gradient step of critics, actor and temperature on a batch (obs, action, reward, next_obs, done)."""
+        obs, action, reward, next_obs, done = (
+            torch.as_tensor(batch[k], dtype=torch.float32) for k in ("obs", "action", "reward", "next_obs", "done")
+        )
+        c = self.config
+        alpha = self.log_alpha.exp().detach()
+        with torch.no_grad():
+            next_action, next_log_prob = self.actor(next_obs)
+            target_q = torch.minimum(*self.critic_target(next_obs, next_action)) - alpha * next_log_prob
+            target = reward + c.discount * (1.0 - done) * target_q
+        q1, q2 = self.critic(obs, action)
+        critic_loss = nn.functional.mse_loss(q1, target) + nn.functional.mse_loss(q2, target)
+        self.critic_optimizer.zero_grad()
+        critic_loss.backward()
+        self.critic_optimizer.step()
+
+        new_action, log_prob = self.actor(obs)
+        self.critic.requires_grad_(False)
+        actor_loss = (alpha * log_prob - torch.minimum(*self.critic(obs, new_action))).mean()
+        self.critic.requires_grad_(True)
+        self.actor_optimizer.zero_grad()
+        actor_loss.backward()
+        self.actor_optimizer.step()
+
+        alpha_loss = -(self.log_alpha * (log_prob.detach() + self.target_entropy)).mean()
+        self.alpha_optimizer.zero_grad()
+        alpha_loss.backward()
+        self.alpha_optimizer.step()
+
+        with torch.no_grad():
+            for target_p, p in zip(self.critic_target.parameters(), self.critic.parameters()):
+                target_p.mul_(1 - c.polyak).add_(c.polyak * p)
+        self.updates += 1
+        return {"critic_loss": critic_loss.item(), "actor_loss": actor_loss.item(), "alpha": self.alpha}
+
+    def state_dict(self) -> dict:
+        """Everything needed to resume."""
+        return {
+            "shape": list(self.shape),
+            "actor": self.actor.state_dict(),
+            "critic": self.critic.state_dict(),
+            "critic_target": self.critic_target.state_dict(),
+            "log_alpha": self.log_alpha.detach().clone(),
+            "actor_optimizer": self.actor_optimizer.state_dict(),
+            "critic_optimizer": self.critic_optimizer.state_dict(),
+            "alpha_optimizer": self.alpha_optimizer.state_dict(),
+            "updates": self.updates,
+        }
+
+    def save(self, path: Path | str) -> Path:
+        """Write a checkpoint atomically."""
+        with atomic_output(path) as tmp:
+            torch.save(self.state_dict(), tmp)
+        return Path(path)
+
+    def load(self, path: Path | str) -> None:
+        """Restore a checkpoint; a missing, corrupt or mismatched one raises CheckpointError."""
+        try:
+            state = torch.load(path, weights_only=True)
+        except (OSError, RuntimeError, EOFError, ValueError, pickle.UnpicklingError) as err:
+            raise CheckpointError(f"cannot read checkpoint {path}: {err}") from err
+        if not isinstance(state, dict) or list(state.get("shape", [])) != list(self.shape):
+            raise CheckpointError(
+                f"checkpoint {path} is for shape {state.get('shape') if isinstance(state, dict) else '?'}, "
+                f"this agent has (observations, actions) = {self.shape}"
+            )
+        try:
+            self.actor.load_state_dict(state["actor"])
+            self.critic.load_state_dict(state["critic"])
+            self.critic_target.load_state_dict(state["critic_target"])
+            with torch.no_grad():
+                self.log_alpha.copy_(state["log_alpha"])
+            self.actor_optimizer.load_state_dict(state["actor_optimizer"])
+            self.critic_optimizer.load_state_dict(state["critic_optimizer"])
+            self.alpha_optimizer.load_state_dict(state["alpha_optimizer"])
+            self.updates = int(state["updates"])
+        except (KeyError, RuntimeError, ValueError) as err:
+            raise CheckpointError(f"checkpoint {path} does not fit this agent: {err}") from err

@@ -1,0 +1,222 @@
+"""Q-learning (QL), successor features (SF-QL) and successor feature representations (SFR-QL) with GPI.
+
+D6.5 section 5.1.2. All three use networks with 2 hidden layers of 20 ReLU units, a replay buffer and
+a target network; SF-QL and SFR-QL have one network per action and transfer between sequential
+tasks with generalised policy improvement (GPI): pi(s) = argmax_a max_i Q^{pi_i}(s, a; R_current).
+
+- QL learns every task from scratch: Q(s, .) directly.
+- SF-QL: psi(s, a) (n features); Q = psi . w with w the least-squares fit of phi . w ~ R(phi)
+  (the racer's rewards are not linear in the features, so w is an approximation).
+- SFR-QL: xi(s, a) with U bins per feature dimension; Q = sum_k sum_x r_k(x) xi_k(s, a, x) (eq. 5.14);
+  an observed feature is encoded by the linear-interpolation rule u_kj = max(0, 1 - |x_kj - phi_k| / dphi)
+  (eq. 5.15 as the text describes it; the printed formula misplaces the parenthesis), and xi is
+  trained on the loss of eq. 5.16 with the target network.
+Features are assumed normalised to [0, 1]; bin centres are x_j = j / (U - 1), j = 0..U-1.
+"""
+
+from __future__ import annotations
+
+import copy
+from dataclasses import dataclass
+from typing import Literal
+
+import numpy as np
+import torch
+from torch import nn
+
+from learning.envs.racer import RacerTask
+from learning.rl.networks import PerActionMLP, mlp
+from learning.rl.replay import ReplayBuffer
+
+Algorithm = Literal["QL", "SF-QL", "SFR-QL"]
+ALGORITHMS: tuple[str, ...] = ("QL", "SF-QL", "SFR-QL")
+
+
+@dataclass(frozen=True, kw_only=True)
+class TransferConfig:
+    """Hyperparameters shared by the three agents (D6.5 fixes the network size; the rest is ours)."""
+
+    hidden: tuple[int, ...] = (20, 20)
+    learning_rate: float = 1e-3
+    discount: float = 0.95
+    epsilon: float = 0.15  # epsilon-greedy exploration
+    batch_size: int = 32
+    buffer_size: int = 10_000
+    warmup_steps: int = 100  # transitions before the first update
+    target_update_steps: int = 200
+    bins: int = 11  # U, SFR-QL's bins per feature dimension
+    least_squares_samples: int = 2000  # feature samples for SF-QL's reward weights
+
+    def validate(self) -> None:
+        """Raise ValueError on sizes or rates out of range."""
+        if min(self.hidden, default=1) < 1 or self.batch_size < 1 or self.buffer_size < self.batch_size:
+            raise ValueError(f"invalid sizes: hidden {self.hidden}, batch {self.batch_size}, buffer {self.buffer_size}")
+        if self.bins < 2:
+            raise ValueError(f"SFR-QL needs at least 2 bins, got {self.bins}")
+        if not 0 <= self.discount < 1 or not 0 <= self.epsilon <= 1 or self.learning_rate <= 0:
+            raise ValueError("discount must be in [0, 1), epsilon in [0, 1], learning_rate > 0")
+
+
+def bin_encoding(features: np.ndarray, bins: int) -> np.ndarray:
+    """u (..., n, U): 1 at a feature's own bin centre, falling linearly to 0 at the neighbouring centres."""
+    centres = np.linspace(0.0, 1.0, bins)
+    spacing = centres[1] - centres[0]
+    return np.maximum(0.0, 1.0 - np.abs(np.asarray(features)[..., None] - centres) / spacing)
+
+
+class TransferAgent:
+    """Common loop: epsilon-greedy on the agent's Q, one replay update per step, target network."""
+
+    transfers = True  # keep earlier tasks' networks for GPI
+
+    def __init__(self, state_size: int, actions: int, features: int, config: TransferConfig, seed: int) -> None:
+        config.validate()
+        self.config, self.actions, self.features = config, actions, features
+        self.rng = np.random.default_rng(seed)
+        torch.manual_seed(seed)
+        self.state_size = state_size
+        self.networks: list[nn.Module] = []  # one per task so far (QL keeps only the current one)
+        self.buffer = ReplayBuffer(
+            config.buffer_size,
+            {"s": (state_size,), "a": (), "phi": (features,), "r": (), "s2": (state_size,)},
+            {"a": np.int64},
+        )
+        self.steps = 0
+
+    # --- per task ----------------------------------------------------------------------------
+    def start_task(self, task: RacerTask) -> None:
+        """A new task: a new network (fresh or copied), new reward parameters, an empty buffer."""
+        self.task = task
+        network = self._new_network()
+        if not self.transfers:
+            self.networks.clear()
+        self.networks.append(network)
+        self.target = copy.deepcopy(self.networks[-1])
+        self.optimizer = torch.optim.Adam(self.networks[-1].parameters(), lr=self.config.learning_rate)
+        self.buffer.size = 0
+        self._set_reward(task)
+
+    def _new_network(self) -> nn.Module:
+        raise NotImplementedError
+
+    def _set_reward(self, task: RacerTask) -> None:
+        raise NotImplementedError
+
+    def q_values(self, states: torch.Tensor, network: nn.Module) -> torch.Tensor:
+        """Q (B, A) of `network` under the current task's reward."""
+        raise NotImplementedError
+
+    def _loss(self, batch: dict[str, torch.Tensor]) -> torch.Tensor:
+        raise NotImplementedError
+
+    # --- acting and learning -------------------------------------------------------------
+    def greedy_q(self, states: torch.Tensor) -> torch.Tensor:
+        """The Q used to act (B, A): GPI over every task's network for SF and SFR, the current one for QL."""
+        return torch.stack([self.q_values(states, n) for n in self.networks]).amax(dim=0)
+
+    def act(self, state: np.ndarray) -> int:
+        """Epsilon-greedy action."""
+        if self.rng.random() < self.config.epsilon:
+            return int(self.rng.integers(self.actions))
+        with torch.no_grad():
+            return int(self.greedy_q(torch.as_tensor(state[None])).argmax(dim=1)[0])
+
+    def observe(
+        self, state: np.ndarray, action: int, reward: float, next_state: np.ndarray, features: np.ndarray
+    ) -> None:
+        """Store a transition and take one gradient step (after the warm-up)."""
+        self.buffer.add(s=state, a=action, phi=features, r=reward, s2=next_state)
+        self.steps += 1
+        if self.buffer.size >= self.config.warmup_steps:
+            batch = {k: torch.as_tensor(v) for k, v in self.buffer.sample(self.config.batch_size, self.rng).items()}
+            loss = self._loss(batch)
+            self.optimizer.zero_grad()
+            loss.backward()
+            self.optimizer.step()
+        if self.steps % self.config.target_update_steps == 0:
+            self.target.load_state_dict(self.networks[-1].state_dict())
+
+
+class QLAgent(TransferAgent):
+    """Q-learning with an MLP, every task from scratch."""
+
+    transfers = False
+
+    def _new_network(self) -> nn.Module:
+        return mlp(self.state_size, self.config.hidden, self.actions)
+
+    def _set_reward(self, task: RacerTask) -> None:
+        del task  # the reward comes with each transition
+
+    def q_values(self, states: torch.Tensor, network: nn.Module) -> torch.Tensor:
+        return network(states)
+
+    def _loss(self, batch: dict[str, torch.Tensor]) -> torch.Tensor:
+        with torch.no_grad():
+            target = batch["r"] + self.config.discount * self.target(batch["s2"]).amax(dim=1)
+        q = self.networks[-1](batch["s"]).gather(1, batch["a"][:, None])[:, 0]
+        return nn.functional.mse_loss(q, target)
+
+
+class SFQLAgent(TransferAgent):
+    """Successor features psi(s, a) per action; Q = psi . w, w fitted by least squares to the reward."""
+
+    def _new_network(self) -> nn.Module:
+        if self.networks:
+            return copy.deepcopy(self.networks[-1])
+        return PerActionMLP(self.state_size, self.config.hidden, self.features, self.actions)
+
+    def _set_reward(self, task: RacerTask) -> None:
+        phi = self.rng.uniform(0.0, 1.0, (self.config.least_squares_samples, self.features))
+        weights, *_ = np.linalg.lstsq(phi, task.reward(phi), rcond=None)
+        self.weights = torch.as_tensor(weights, dtype=torch.float32)
+
+    def q_values(self, states: torch.Tensor, network: nn.Module) -> torch.Tensor:
+        return network(states) @ self.weights
+
+    def _loss(self, batch: dict[str, torch.Tensor]) -> torch.Tensor:
+        with torch.no_grad():
+            psi_next = self.target(batch["s2"])  # (B, A, n)
+            best = (psi_next @ self.weights).argmax(dim=1)
+            target = batch["phi"] + self.config.discount * psi_next[torch.arange(len(best)), best]
+        psi = self.networks[-1](batch["s"])[torch.arange(len(batch["a"])), batch["a"]]
+        return nn.functional.mse_loss(psi, target)
+
+
+class SFRQLAgent(TransferAgent):
+    """Successor feature representations xi(s, a) with U bins per feature; Q = xi . r (eq. 5.14)."""
+
+    def _new_network(self) -> nn.Module:
+        if self.networks:
+            return copy.deepcopy(self.networks[-1])
+        return PerActionMLP(self.state_size, self.config.hidden, self.features * self.config.bins, self.actions)
+
+    def _set_reward(self, task: RacerTask) -> None:
+        centres = np.linspace(0.0, 1.0, self.config.bins)
+        grid = np.repeat(centres[:, None], self.features, axis=1)  # (U, n): every centre in every dimension
+        self.reward_bins = torch.as_tensor(task.component_rewards(grid).T.reshape(-1), dtype=torch.float32)  # (n U,)
+
+    def q_values(self, states: torch.Tensor, network: nn.Module) -> torch.Tensor:
+        return network(states) @ self.reward_bins
+
+    def _loss(self, batch: dict[str, torch.Tensor]) -> torch.Tensor:
+        u = torch.as_tensor(bin_encoding(batch["phi"].numpy(), self.config.bins), dtype=torch.float32)
+        u = u.reshape(len(u), -1)  # (B, n U)
+        with torch.no_grad():
+            xi_next = self.target(batch["s2"])  # (B, A, n U)
+            best = (xi_next @ self.reward_bins).argmax(dim=1)
+            target = u + self.config.discount * xi_next[torch.arange(len(best)), best]
+        xi = self.networks[-1](batch["s"])[torch.arange(len(batch["a"])), batch["a"]]
+        return ((xi - target) ** 2).reshape(len(u), self.features, -1).sum(dim=2).mean()
+
+
+AGENTS: dict[str, type[TransferAgent]] = {"QL": QLAgent, "SF-QL": SFQLAgent, "SFR-QL": SFRQLAgent}
+
+
+def make_agent(
+    algorithm: str, state_size: int, actions: int, features: int, config: TransferConfig, seed: int
+) -> TransferAgent:
+    """An agent by name; unknown names raise ValueError listing the valid ones."""
+    if algorithm not in AGENTS:
+        raise ValueError(f"unknown algorithm '{algorithm}'; valid: {', '.join(ALGORITHMS)}")
+    return AGENTS[algorithm](state_size, actions, features, config, seed)

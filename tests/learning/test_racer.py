@@ -1,0 +1,71 @@
+"""The racer environment: the gymnasium contract, the torus, features, rewards and the state code."""
+
+from __future__ import annotations
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from gymnasium.utils.env_checker import check_env
+
+import learning.envs  # noqa: F401  (registers Racer-v0)
+from learning.envs.racer import MARKERS, RacerEnv, RacerTask, encode_state, features_of, torus_distance
+
+
+def test_contract_and_check_env():
+    env = gym.make("Racer-v0")
+    check_env(env.unwrapped)
+    obs, info = env.reset(seed=0)
+    assert env.observation_space.contains(obs) and info["features"].shape == (3,)
+    steps = 0
+    truncated = False
+    while not truncated:
+        obs, reward, terminated, truncated, info = env.step(env.action_space.sample())
+        assert np.isfinite(reward) and not terminated and np.all((info["features"] >= 0) & (info["features"] <= 1))
+        steps += 1
+    assert steps == 200
+
+
+def test_same_seed_same_trajectory_and_reset_randomises():
+    def rollout(seed: int) -> np.ndarray:
+        env = RacerEnv()
+        obs, _ = env.reset(seed=seed)
+        states = [obs]
+        for action in [0, 1, 1, 2, 0] * 10:
+            states.append(env.step(action)[0])
+        return np.array(states)
+
+    np.testing.assert_array_equal(rollout(3), rollout(3))
+    assert not np.allclose(rollout(3), rollout(4))
+    first = rollout(3)[0]
+    assert first is not rollout(3)[0]
+
+
+def test_torus_wraps_and_features_are_normalised_distances():
+    assert torus_distance(np.array([0.05, 0.5]), np.array([0.95, 0.5])) == pytest.approx(0.1)
+    np.testing.assert_allclose(
+        features_of(MARKERS[0]), [0.0, *(torus_distance(MARKERS[0], MARKERS[1:]) / np.sqrt(0.5))]
+    )
+
+
+def test_reward_is_a_sum_of_gaussians_per_feature():
+    task = RacerTask(((0.3,), (0.5, 0.9), (0.1,)), ((0.1,), (0.05, 0.2), (0.1,)))
+    phi = np.array([0.3, 0.5, 0.4])
+    expected = 1.0 + (1.0 + np.exp(-(0.4**2) / (2 * 0.2**2))) + np.exp(-(0.3**2) / (2 * 0.1**2))
+    assert task.reward(phi) == pytest.approx(expected)
+
+
+def test_state_code_peaks_at_the_nearest_centres():
+    code = encode_state(np.array([0.05, 0.05]), 0.0)
+    assert code.shape == (120,) and code.dtype == np.float32
+    assert np.argmax(code[:100]) == 0 and np.argmax(code[100:]) == 0
+
+
+def test_actions_turn_the_way_they_say():
+    env = RacerEnv()
+    env.reset(seed=0)
+    heading = env._heading
+    for _ in range(5):
+        env.step(1)
+    assert np.angle(np.exp(1j * (env._heading - heading))) > 0  # left curve: counter-clockwise
+    with pytest.raises(ValueError, match="0, 1 or 2"):
+        env.step(3)

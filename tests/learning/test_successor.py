@@ -1,0 +1,120 @@
+"""QL, SF-QL and SFR-QL: encodings, reward models, GPI, and a learning smoke test."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+import torch
+
+from learning.envs.racer import RacerTask
+from learning.experiments.racer_transfer import RacerTransferConfig, task_sequence
+from learning.rl.networks import PerActionMLP
+from learning.rl.replay import ReplayBuffer
+from learning.rl.successor import SFQLAgent, SFRQLAgent, TransferConfig, bin_encoding, make_agent
+
+TASK = RacerTask(((0.3,), (0.5, 0.9), (0.1,)), ((0.1,), (0.05, 0.2), (0.1,)))
+
+
+def test_bin_encoding_interpolates_linearly_between_centres():
+    u = bin_encoding(np.array([0.0, 0.25, 1.0]), 11)
+    assert u.shape == (3, 11)
+    np.testing.assert_allclose(u[0], np.eye(11)[0], atol=1e-12)
+    np.testing.assert_allclose(u[1, 2:4], [0.5, 0.5])
+    np.testing.assert_allclose(u.sum(axis=1), 1.0)
+    np.testing.assert_allclose(u[2], np.eye(11)[10], atol=1e-12)
+
+
+def test_sfr_q_is_the_reward_weighted_sum_of_xi():
+    agent = SFRQLAgent(120, 3, 3, TransferConfig(), seed=0)
+    agent.start_task(TASK)
+    states = torch.rand(4, 120)
+    xi = agent.networks[0](states)  # (B, A, 3 * 11)
+    centres = np.linspace(0, 1, 11)
+    r = TASK.component_rewards(np.repeat(centres[:, None], 3, axis=1)).T.reshape(-1)
+    np.testing.assert_allclose(agent.q_values(states, agent.networks[0]).detach(), (xi.detach().numpy() @ r), rtol=1e-5)
+
+
+def test_sf_weights_are_the_least_squares_fit():
+    agent = SFQLAgent(120, 3, 3, TransferConfig(), seed=0)
+    agent.start_task(TASK)
+    phi = np.random.default_rng(5).uniform(0, 1, (3000, 3))
+    fitted, *_ = np.linalg.lstsq(phi, TASK.reward(phi), rcond=None)
+    np.testing.assert_allclose(agent.weights.numpy(), fitted, atol=0.05)
+
+
+def test_gpi_takes_the_best_policy_per_action():
+    agent = SFRQLAgent(120, 3, 3, TransferConfig(), seed=1)
+    agent.start_task(TASK)
+    agent.start_task(TASK)  # a second network, copied from the first
+    with torch.no_grad():
+        for p in agent.networks[1].parameters():
+            p.add_(0.5)
+    states = torch.rand(5, 120)
+    expected = torch.maximum(agent.q_values(states, agent.networks[0]), agent.q_values(states, agent.networks[1]))
+    torch.testing.assert_close(agent.greedy_q(states), expected)
+
+
+def test_per_action_mlp_matches_separate_networks():
+    net = PerActionMLP(4, (3,), 2, actions=3)
+    x = torch.rand(6, 4)
+    out = net(x)
+    for a in range(3):
+        h = torch.relu(x @ net.weights[0][a] + net.biases[0][a])
+        torch.testing.assert_close(out[:, a], h @ net.weights[1][a] + net.biases[1][a])
+
+
+def test_replay_buffer_wraps_and_samples_reproducibly():
+    buffer = ReplayBuffer(3, {"x": (1,)})
+    for k in range(5):
+        buffer.add(x=[k])
+    assert buffer.size == 3 and sorted(buffer.arrays["x"][:, 0]) == [2, 3, 4]
+    a = buffer.sample(4, np.random.default_rng(0))["x"]
+    b = buffer.sample(4, np.random.default_rng(0))["x"]
+    np.testing.assert_array_equal(a, b)
+    with pytest.raises(KeyError, match="lacks"):
+        buffer.add(y=1)
+
+
+def test_bad_configurations_fail_before_training():
+    with pytest.raises(ValueError, match="unknown algorithm"):
+        make_agent("DQN", 120, 3, 3, TransferConfig(), 0)
+    with pytest.raises(ValueError, match="unknown algorithm"):
+        RacerTransferConfig(agents=("SAC",)).validate()
+    with pytest.raises(ValueError, match="bins"):
+        TransferConfig(bins=1).validate()
+    with pytest.raises(ValueError, match="multiple of 200"):
+        RacerTransferConfig(steps_per_task=250).validate()
+
+
+def test_task_sequences_depend_on_seed_and_run_only():
+    config = RacerTransferConfig(tasks=3)
+    assert task_sequence(config, 1) == task_sequence(config, 1)
+    assert task_sequence(config, 1) != task_sequence(config, 2)
+
+
+def test_experiment_smoke_in_a_subprocess(tmp_path):
+    command = [
+        sys.executable,
+        "-m",
+        "learning.experiments.racer_transfer",
+        "--tasks",
+        "2",
+        "--steps-per-task",
+        "200",
+        "--runs",
+        "2",
+        "--workers",
+        "1",
+        "--out",
+        str(tmp_path),
+    ]
+    subprocess.run(command, check=True, capture_output=True, timeout=300)
+    summary = json.loads((tmp_path / "summary.json").read_text())
+    assert set(summary["agents"]) == {"QL", "SF-QL", "SFR-QL"}
+    assert (tmp_path / "returns.png").stat().st_size > 0
+    config = json.loads((tmp_path / "config.json").read_text())
+    assert config["tasks"] == 2
