@@ -1,0 +1,198 @@
+"""Validate PEARL, RBF-PEARL and the parameter-matched PEARL on the point robot's half-circle goals.
+
+Run: `python -m learning.experiments.pearl_point_robot [--iterations 40 --seeds 0,1 --out results/pearl_point_robot]`.
+Meta-training: each iteration collects, for 5 training tasks, one episode with z from the prior and one
+with z from the posterior of that task's recent transitions, then takes 50 gradient steps on
+meta-batches of 10 tasks (64 context transitions, 64 RL transitions each). Meta-test on held-out goals, as D6.5
+describes: explore 200 steps with z drawn from the prior, take z as the mean of the posterior means of
+that context, record one evaluation episode; compare with the same policy given z from the prior.
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import json
+import multiprocessing
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import torch
+from tqdm import tqdm
+
+from learning.envs.point_robot import EPISODE_STEPS, MAX_STEP, PointRobotEnv, sample_goal_angles
+from learning.rl.pearl import PEARL, PEARLConfig
+from learning.rl.replay import ReplayBuffer
+from sim.atomic import atomic_output
+
+CONDITIONINGS = ("pearl", "rbf", "matched")
+
+
+@dataclass(frozen=True, kw_only=True)
+class MetaConfig:
+    """The meta-training and meta-test budget."""
+
+    iterations: int = 40
+    gradient_steps: int = 50
+    train_tasks: int = 40
+    test_tasks: int = 10
+    tasks_per_iteration: int = 5
+    meta_batch: int = 10
+    context_size: int = 64
+    batch_size: int = 64
+    exploration_steps: int = 200  # meta-test exploration with z from the prior
+    latent: int = 5
+    seeds: tuple[int, ...] = (0, 1)
+    conditionings: tuple[str, ...] = CONDITIONINGS
+    workers: int = 2
+    pearl: PEARLConfig = field(default_factory=PEARLConfig)
+
+
+def _transition(obs, action, reward, next_obs) -> np.ndarray:
+    return np.concatenate([obs, action, [reward], next_obs]).astype(np.float32)
+
+
+def rollout(agent: PEARL, env: PointRobotEnv, z: np.ndarray, deterministic: bool = False) -> list[tuple]:
+    """One episode with a fixed z: list of (obs, action in [-1, 1], reward, next_obs, done)."""
+    obs, _ = env.reset()
+    steps = []
+    for _ in range(EPISODE_STEPS):
+        action = agent.act(obs, z, deterministic)
+        next_obs, reward, _, truncated, _ = env.step(MAX_STEP * action)
+        steps.append((obs, action, reward, next_obs, 0.0))
+        obs = next_obs
+        if truncated:
+            break
+    return steps
+
+
+def meta_test(agent: PEARL, angles: np.ndarray, config: MetaConfig, rng: np.random.Generator) -> dict[str, float]:
+    """Mean final-step return over test tasks: adapted (posterior) and from the prior."""
+    env = PointRobotEnv()
+    adapted, prior = [], []
+    for angle in angles:
+        env.set_task(float(angle))
+        context = []
+        while len(context) < config.exploration_steps:
+            for obs, action, reward, next_obs, _ in rollout(agent, env, agent.prior_sample(rng)):
+                context.append(_transition(obs, action, reward, next_obs))
+        mean, _ = agent.posterior(np.array(context[: config.exploration_steps]))
+        adapted.append(sum(step[2] for step in rollout(agent, env, mean, deterministic=True)))
+        prior.append(sum(step[2] for step in rollout(agent, env, agent.prior_sample(rng), deterministic=True)))
+    return {"adapted_return": float(np.mean(adapted)), "prior_return": float(np.mean(prior))}
+
+
+def meta_train(config: MetaConfig, conditioning: str, seed: int) -> dict:
+    """Meta-train one agent; returns its meta-test curve and final meta-test."""
+    torch.set_num_threads(1)
+    rng = np.random.default_rng(seed)
+    train_angles = sample_goal_angles(np.random.default_rng(1000), config.train_tasks)
+    test_angles = sample_goal_angles(np.random.default_rng(2000), config.test_tasks)
+    pearl_config = dataclasses.replace(config.pearl, conditioning=conditioning, latent=config.latent)  # type: ignore[arg-type]
+    agent = PEARL(2, 2, pearl_config, seed=seed)
+    env = PointRobotEnv()
+    shapes = {"obs": (2,), "action": (2,), "reward": (), "next_obs": (2,), "done": ()}
+    buffers = [ReplayBuffer(10_000, shapes) for _ in train_angles]
+    contexts = [ReplayBuffer(400, {"transition": (7,)}) for _ in train_angles]  # recent data, for the encoder
+    curve = []
+    for iteration in tqdm(range(config.iterations), desc=f"{conditioning} seed {seed}", leave=False):
+        for task in rng.choice(len(train_angles), config.tasks_per_iteration, replace=False):
+            env.set_task(float(train_angles[task]))
+            z_posterior = agent.prior_sample(rng)
+            if contexts[task].size:
+                mean, variance = agent.posterior(contexts[task].sample(config.context_size, rng)["transition"])
+                z_posterior = (mean + np.sqrt(variance) * rng.standard_normal(config.latent)).astype(np.float32)
+            for z in (agent.prior_sample(rng), z_posterior):
+                for obs, action, reward, next_obs, done in rollout(agent, env, z):
+                    buffers[task].add(obs=obs, action=action, reward=reward, next_obs=next_obs, done=done)
+                    contexts[task].add(transition=_transition(obs, action, reward, next_obs))
+        ready = [t for t in range(len(train_angles)) if buffers[t].size >= EPISODE_STEPS]
+        for _ in range(config.gradient_steps):
+            tasks = rng.choice(ready, min(config.meta_batch, len(ready)), replace=False)
+            context = torch.as_tensor(
+                np.stack([contexts[t].sample(config.context_size, rng)["transition"] for t in tasks])
+            )
+            samples = [buffers[t].sample(config.batch_size, rng) for t in tasks]
+            batch = {k: torch.as_tensor(np.stack([s[k] for s in samples])) for k in shapes}
+            agent.update(context, batch)
+        if (iteration + 1) % 10 == 0 or iteration + 1 == config.iterations:
+            curve.append((iteration + 1, meta_test(agent, test_angles, config, np.random.default_rng(seed + 7))))
+    return {"curve": curve, "final": curve[-1][1]}
+
+
+def _job(args: tuple[MetaConfig, str, int]) -> tuple[str, int, dict]:
+    config, conditioning, seed = args
+    return conditioning, seed, meta_train(config, conditioning, seed)
+
+
+def main() -> None:
+    """Command line: meta-train every conditioning and seed in parallel processes; write results and a plot."""
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument("--iterations", type=int, default=40)
+    parser.add_argument("--seeds", default="0,1")
+    parser.add_argument("--workers", type=int, default=2)
+    parser.add_argument("--out", type=Path, default=Path("results/pearl_point_robot"))
+    args = parser.parse_args()
+    config = MetaConfig(
+        iterations=args.iterations, seeds=tuple(int(s) for s in args.seeds.split(",")), workers=args.workers
+    )
+    args.out.mkdir(parents=True, exist_ok=True)
+    with atomic_output(args.out / "config.json") as tmp:
+        tmp.write_text(json.dumps(dataclasses.asdict(config), indent=2))
+    jobs = [(config, c, s) for c in config.conditionings for s in config.seeds]
+    with multiprocessing.get_context("spawn").Pool(config.workers) as pool:
+        results = list(tqdm(pool.imap(_job, jobs), total=len(jobs), desc="meta-training", unit="run"))
+    runs = {c: {s: r for cc, s, r in results if cc == c} for c in config.conditionings}
+    summary = {
+        c: {
+            "adapted_return": float(np.mean([r["final"]["adapted_return"] for r in runs[c].values()])),
+            "prior_return": float(np.mean([r["final"]["prior_return"] for r in runs[c].values()])),
+        }
+        for c in config.conditionings
+    }
+    summary["command"] = (
+        f"python -m learning.experiments.pearl_point_robot --iterations {config.iterations} --seeds {args.seeds}"
+    )
+    with atomic_output(args.out / "results.json") as tmp:
+        tmp.write_text(json.dumps({"summary": summary, "runs": runs}, indent=2))
+    _plot(runs, args.out / "meta_test.png")
+    for c in config.conditionings:
+        print(f"{c:8s} adapted {summary[c]['adapted_return']:.2f}  prior {summary[c]['prior_return']:.2f}")
+
+
+def _plot(runs: dict, path: Path) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(7, 4))
+    for (name, seeds), colour in zip(runs.items(), ("tab:blue", "tab:green", "tab:orange")):
+        for k, run in enumerate(seeds.values()):
+            iterations = [i for i, _ in run["curve"]]
+            ax.plot(
+                iterations,
+                [m["adapted_return"] for _, m in run["curve"]],
+                color=colour,
+                label=f"{name} adapted" if k == 0 else None,
+            )
+            ax.plot(
+                iterations,
+                [m["prior_return"] for _, m in run["curve"]],
+                color=colour,
+                ls=":",
+                label=f"{name} prior z" if k == 0 else None,
+            )
+    ax.set_xlabel("meta-training iteration")
+    ax.set_ylabel("meta-test return (held-out goals)")
+    ax.set_title("Point robot, half-circle goals: after 200 exploration steps vs z from the prior")
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    with atomic_output(path) as tmp:
+        fig.savefig(tmp, dpi=120)
+    plt.close(fig)
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,178 @@
+"""PEARL (Rakelly et al. 2019) and RBF-PEARL (D6.5 section 5.1.3), on top of SAC.
+
+- Context encoder: an MLP (3 x 200) maps each transition (s, a, r, s') to a Gaussian factor
+  (mu, sigma^2); the posterior q(z | c) is their product; its KL to N(0, I), weighted by beta, joins
+  the critic loss, and the encoder learns through both.
+- Actor and twin critic (3 x 300) take (s, z~), with z~ = z (PEARL), an RBF layer's output
+  z~_(j,i) = exp(-delta_(j,i) (z_j - c_(j,i))^2), k units per latent dimension (RBF-PEARL, centres
+  and scales trainable or fixed), or a linear + ReLU layer with k d outputs (the parameter-matched
+  PEARL baseline of D6.5). The actor sees z detached, as in PEARL.
+- Meta-test (D6.5): explore a test task for 200 steps with z drawn from the prior, take z as the
+  mean of the posterior means of that context, record one evaluation episode.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Literal
+
+import numpy as np
+import torch
+from torch import nn
+
+from learning.rl.networks import mlp
+from learning.rl.sac import SquashedGaussianActor, TwinCritic
+
+Conditioning = Literal["pearl", "rbf", "matched"]
+
+
+@dataclass(frozen=True, kw_only=True)
+class PEARLConfig:
+    """Sizes and weights (D6.5 / PEARL defaults where they exist)."""
+
+    latent: int = 5
+    conditioning: Conditioning = "pearl"
+    rbf_units: int = 9  # k
+    rbf_trainable: bool = True
+    encoder_hidden: tuple[int, ...] = (200, 200, 200)
+    hidden: tuple[int, ...] = (300, 300, 300)
+    kl_weight: float = 0.1  # beta
+    learning_rate: float = 3e-4
+    discount: float = 0.99
+    polyak: float = 0.005
+    reward_scale: float = 5.0
+
+    def validate(self) -> None:
+        """Raise ValueError before any training on bad values."""
+        if self.latent < 1 or self.rbf_units < 1:
+            raise ValueError(f"latent size and rbf_units (k) must be >= 1, got {self.latent}, {self.rbf_units}")
+        if self.conditioning not in ("pearl", "rbf", "matched"):
+            raise ValueError(f"unknown conditioning '{self.conditioning}'; valid: pearl, rbf, matched")
+        if self.kl_weight < 0 or self.learning_rate <= 0:
+            raise ValueError("kl_weight must be >= 0 and learning_rate > 0")
+
+
+class RBFLayer(nn.Module):
+    """z (B, d) -> (B, d k): k Gaussian units per latent dimension, centres spread over [-2, 2]."""
+
+    def __init__(self, latent: int, units: int, trainable: bool = True) -> None:
+        super().__init__()
+        centres = torch.linspace(-2.0, 2.0, units).repeat(latent, 1)  # (d, k)
+        spacing = 4.0 / max(units - 1, 1)
+        log_scale = torch.full((latent, units), float(np.log(1.0 / spacing**2)))  # delta = 1 / spacing^2
+        self.centres = nn.Parameter(centres, requires_grad=trainable)
+        self.log_scale = nn.Parameter(log_scale, requires_grad=trainable)
+
+    def forward(self, z: torch.Tensor) -> torch.Tensor:
+        return torch.exp(-self.log_scale.exp() * (z[..., None] - self.centres) ** 2).flatten(-2)
+
+
+def task_conditioning(config: PEARLConfig) -> tuple[nn.Module, int]:
+    """The module between z and the actor/critic, and its output size."""
+    d, k = config.latent, config.rbf_units
+    if config.conditioning == "rbf":
+        return RBFLayer(d, k, config.rbf_trainable), d * k
+    if config.conditioning == "matched":
+        return nn.Sequential(nn.Linear(d, d * k), nn.ReLU()), d * k
+    return nn.Identity(), d
+
+
+class ContextEncoder(nn.Module):
+    """(s, a, r, s') transitions (T, C) -> posterior mean and variance (d,) each, product of factors."""
+
+    def __init__(self, transition: int, latent: int, hidden: tuple[int, ...]) -> None:
+        super().__init__()
+        self.net = mlp(transition, hidden, 2 * latent)
+        self.latent = latent
+
+    def forward(self, context: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+        """context (..., T, C) -> (mean (..., d), variance (..., d))."""
+        mu, raw = self.net(context).split(self.latent, dim=-1)
+        variance = nn.functional.softplus(raw).clamp(min=1e-7)
+        precision = (1.0 / variance).sum(dim=-2)
+        posterior_variance = 1.0 / precision
+        return posterior_variance * (mu / variance).sum(dim=-2), posterior_variance
+
+
+class PEARL:
+    """PEARL / RBF-PEARL agent: encoder, task conditioning, SAC actor and critic conditioned on z."""
+
+    def __init__(self, observations: int, actions: int, config: PEARLConfig | None = None, seed: int = 0) -> None:
+        self.config = config or PEARLConfig()
+        self.config.validate()
+        torch.manual_seed(seed)
+        c = self.config
+        self.encoder = ContextEncoder(2 * observations + actions + 1, c.latent, c.encoder_hidden)
+        self.conditioning, conditioned = task_conditioning(c)
+        self.actor = SquashedGaussianActor(observations + conditioned, actions, c.hidden)
+        self.critic = TwinCritic(observations + conditioned, actions, c.hidden)
+        self.critic_target = TwinCritic(observations + conditioned, actions, c.hidden)
+        self.critic_target.load_state_dict(self.critic.state_dict())
+        self.critic_target.requires_grad_(False)
+        self.log_alpha = torch.zeros((), requires_grad=True)
+        self.target_entropy = -float(actions)
+        critic_parameters = [*self.critic.parameters(), *self.encoder.parameters(), *self.conditioning.parameters()]
+        self.critic_optimizer = torch.optim.Adam(critic_parameters, lr=c.learning_rate)
+        self.actor_optimizer = torch.optim.Adam(self.actor.parameters(), lr=c.learning_rate)
+        self.alpha_optimizer = torch.optim.Adam([self.log_alpha], lr=c.learning_rate)
+        self.latent = c.latent
+
+    def prior_sample(self, rng: np.random.Generator) -> np.ndarray:
+        """z ~ N(0, I), (d,)."""
+        return rng.standard_normal(self.latent).astype(np.float32)
+
+    def posterior(self, context: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Posterior mean and variance (d,) from transitions (T, C)."""
+        with torch.no_grad():
+            mean, variance = self.encoder(torch.as_tensor(context, dtype=torch.float32))
+        return mean.numpy(), variance.numpy()
+
+    def act(self, obs: np.ndarray, z: np.ndarray, deterministic: bool = False) -> np.ndarray:
+        """An action in [-1, 1]^A for observation (S,) and latent z (d,)."""
+        with torch.no_grad():
+            features = self.conditioning(torch.as_tensor(z, dtype=torch.float32)[None])
+            x = torch.cat([torch.as_tensor(obs, dtype=torch.float32)[None], features], dim=-1)
+            action, _ = self.actor(x, deterministic)
+        return action[0].numpy()
+
+    def update(self, context: torch.Tensor, batch: dict[str, torch.Tensor]) -> dict[str, float]:
+        """One meta-gradient step. context (M, T, C) per task; batch fields (M, B, ...) of the same tasks."""
+        c = self.config
+        mean, variance = self.encoder(context)  # (M, d)
+        z = mean + variance.sqrt() * torch.randn_like(mean)
+        kl = 0.5 * (variance + mean**2 - 1.0 - variance.log()).sum(dim=-1).mean()
+        m, b = batch["obs"].shape[:2]
+        task = self.conditioning(z)[:, None, :].expand(m, b, -1).reshape(m * b, -1)
+        obs = batch["obs"].reshape(m * b, -1)
+        next_obs = batch["next_obs"].reshape(m * b, -1)
+        action = batch["action"].reshape(m * b, -1)
+        reward = batch["reward"].reshape(m * b) * c.reward_scale
+        done = batch["done"].reshape(m * b)
+        alpha = self.log_alpha.exp().detach()
+        with torch.no_grad():
+            target_task = task.detach()
+            next_action, next_log_prob = self.actor(torch.cat([next_obs, target_task], -1))
+            q_next = torch.minimum(*self.critic_target(torch.cat([next_obs, target_task], -1), next_action))
+            target = reward + c.discount * (1 - done) * (q_next - alpha * next_log_prob)
+        q1, q2 = self.critic(torch.cat([obs, task], -1), action)
+        critic_loss = nn.functional.mse_loss(q1, target) + nn.functional.mse_loss(q2, target) + c.kl_weight * kl
+        self.critic_optimizer.zero_grad()
+        critic_loss.backward()
+        self.critic_optimizer.step()
+
+        actor_input = torch.cat([obs, task.detach()], -1)
+        new_action, log_prob = self.actor(actor_input)
+        self.critic.requires_grad_(False)
+        actor_loss = (alpha * log_prob - torch.minimum(*self.critic(actor_input, new_action))).mean()
+        self.critic.requires_grad_(True)
+        self.actor_optimizer.zero_grad()
+        actor_loss.backward()
+        self.actor_optimizer.step()
+        alpha_loss = -(self.log_alpha * (log_prob.detach() + self.target_entropy)).mean()
+        self.alpha_optimizer.zero_grad()
+        alpha_loss.backward()
+        self.alpha_optimizer.step()
+        with torch.no_grad():
+            for target_p, p in zip(self.critic_target.parameters(), self.critic.parameters()):
+                target_p.mul_(1 - c.polyak).add_(c.polyak * p)
+        return {"critic_loss": critic_loss.item(), "actor_loss": actor_loss.item(), "kl": kl.item()}

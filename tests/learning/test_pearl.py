@@ -1,0 +1,94 @@
+"""PEARL and RBF-PEARL: the posterior product, the RBF layer, the conditioning sizes, a meta-training smoke test."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import torch
+
+from learning.envs.point_robot import PointRobotEnv
+from learning.experiments.pearl_point_robot import MetaConfig, meta_train
+from learning.rl.pearl import PEARL, ContextEncoder, PEARLConfig, RBFLayer, task_conditioning
+
+SMALL = {"encoder_hidden": (16, 16, 16), "hidden": (16, 16, 16)}
+
+
+def test_posterior_is_the_product_of_gaussian_factors():
+    encoder = ContextEncoder(7, 3, (8,))
+    context = torch.rand(5, 7)
+    mean, variance = encoder(context)
+    mu, raw = encoder.net(context).split(3, dim=-1)
+    factor_variance = torch.nn.functional.softplus(raw)
+    expected_variance = 1 / (1 / factor_variance).sum(0)
+    torch.testing.assert_close(variance, expected_variance)
+    torch.testing.assert_close(mean, expected_variance * (mu / factor_variance).sum(0))
+    assert torch.all(variance <= factor_variance.min(0).values + 1e-6)  # more evidence, less uncertainty
+
+
+def test_rbf_layer_values_and_shape():
+    layer = RBFLayer(latent=2, units=9)
+    z = torch.tensor([[0.0, 2.0]])
+    out = layer(z)
+    assert out.shape == (1, 18)
+    assert out[0, 4].item() == pytest.approx(1.0)  # z_0 = 0 sits on the middle centre
+    assert out[0, 9 + 8].item() == pytest.approx(1.0)  # z_1 = 2 on the last centre
+    spacing = 0.5
+    assert out[0, 5].item() == pytest.approx(np.exp(-1.0 / spacing**2 * spacing**2))  # one spacing away: e^-1
+    fixed = RBFLayer(2, 9, trainable=False)
+    assert not any(p.requires_grad for p in fixed.parameters())
+
+
+@pytest.mark.parametrize(("conditioning", "size"), [("pearl", 5), ("rbf", 45), ("matched", 45)])
+def test_task_conditioning_sizes(conditioning, size):
+    module, out = task_conditioning(PEARLConfig(conditioning=conditioning))
+    assert out == size and module(torch.zeros(3, 5)).shape == (3, size)
+
+
+def test_update_runs_and_learns_the_encoder():
+    agent = PEARL(2, 2, PEARLConfig(conditioning="rbf", **SMALL), seed=0)
+    before = [p.clone() for p in agent.encoder.parameters()]
+    context = torch.rand(4, 16, 7)
+    batch = {
+        "obs": torch.rand(4, 8, 2),
+        "action": torch.rand(4, 8, 2) * 2 - 1,
+        "reward": torch.rand(4, 8),
+        "next_obs": torch.rand(4, 8, 2),
+        "done": torch.zeros(4, 8),
+    }
+    losses = agent.update(context, batch)
+    assert all(np.isfinite(v) for v in losses.values()) and losses["kl"] >= 0
+    assert any(not torch.equal(a, b) for a, b in zip(before, agent.encoder.parameters()))
+
+
+def test_bad_configs_fail():
+    with pytest.raises(ValueError, match="rbf_units"):
+        PEARLConfig(rbf_units=0).validate()
+    with pytest.raises(ValueError, match="unknown conditioning"):
+        PEARLConfig(conditioning="film").validate()  # type: ignore[arg-type]
+
+
+def test_point_robot_rewards_and_limits():
+    env = PointRobotEnv(goal_angle=0.0)
+    env.reset(seed=0)
+    obs, reward, _, truncated, _ = env.step(np.array([5.0, 0.0]))  # clipped to 0.1
+    np.testing.assert_allclose(obs, [0.1, 0.0])
+    assert reward == pytest.approx(-0.9) and not truncated
+    with pytest.raises(ValueError, match="goal angle"):
+        env.set_task(4.0)
+
+
+def test_meta_training_smoke():
+    config = MetaConfig(
+        iterations=2,
+        gradient_steps=2,
+        train_tasks=4,
+        test_tasks=2,
+        tasks_per_iteration=2,
+        meta_batch=2,
+        context_size=8,
+        batch_size=8,
+        exploration_steps=40,
+        pearl=PEARLConfig(**SMALL),
+    )
+    result = meta_train(config, "pearl", seed=0)
+    assert set(result["final"]) == {"adapted_return", "prior_return"}
