@@ -26,6 +26,7 @@ bench: $(STAMP)
 	$(PY) -m benchmarks.foundation_accuracy
 	$(PY) -m benchmarks.gesture_retarget
 	$(PY) -m benchmarks.world
+	$(PY) -m benchmarks.learning
 
 clean:
 	rm -rf $(VENV) build *.egg-info

@@ -68,7 +68,7 @@ class SquashedGaussianActor(nn.Module):
 
 
 class TwinCritic(nn.Module):
-    """Two Q networks Q_i(s, a), (B,) each."""
+    """Two Q networks Q_i(s, a), (B,) each. (Batching them into one bmm pass measured slower on CPU.)"""
 
     def __init__(self, observations: int, actions: int, hidden: tuple[int, ...]) -> None:
         super().__init__()
@@ -95,9 +95,12 @@ class SAC:
         self.critic_target.requires_grad_(False)
         self.log_alpha = torch.tensor(np.log(c.initial_alpha), dtype=torch.float32, requires_grad=True)
         self.target_entropy = -float(actions) if c.target_entropy is None else c.target_entropy
-        self.actor_optimizer = torch.optim.Adam(self.actor.parameters(), lr=c.learning_rate)
-        self.critic_optimizer = torch.optim.Adam(self.critic.parameters(), lr=c.learning_rate)
+        # fused: one kernel per optimiser step instead of one per parameter tensor
+        self.actor_optimizer = torch.optim.Adam(self.actor.parameters(), lr=c.learning_rate, fused=True)
+        self.critic_optimizer = torch.optim.Adam(self.critic.parameters(), lr=c.learning_rate, fused=True)
         self.alpha_optimizer = torch.optim.Adam([self.log_alpha], lr=c.learning_rate)
+        self._target_parameters = list(self.critic_target.parameters())
+        self._critic_parameters = list(self.critic.parameters())
         self.updates = 0
         self.shape = (observations, actions)
 
@@ -143,8 +146,7 @@ class SAC:
         self.alpha_optimizer.step()
 
         with torch.no_grad():
-            for target_p, p in zip(self.critic_target.parameters(), self.critic.parameters()):
-                target_p.mul_(1 - c.polyak).add_(c.polyak * p)
+            torch._foreach_lerp_(self._target_parameters, self._critic_parameters, c.polyak)
         self.updates += 1
         return {"critic_loss": critic_loss.item(), "actor_loss": actor_loss.item(), "alpha": self.alpha}
 
