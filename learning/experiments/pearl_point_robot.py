@@ -22,6 +22,7 @@ import torch
 from tqdm import tqdm
 
 from learning.envs.point_robot import EPISODE_STEPS, MAX_STEP, PointRobotEnv, sample_goal_angles
+from learning.experiments.plotting import new_axes, save_figure
 from learning.rl.pearl import PEARL, PEARLConfig
 from learning.rl.replay import ReplayBuffer
 from sim.atomic import atomic_output
@@ -162,12 +163,7 @@ def main() -> None:
 
 
 def _plot(runs: dict, path: Path) -> None:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    fig, ax = plt.subplots(figsize=(7, 4))
+    fig, ax = new_axes(7, 4)
     for (name, seeds), colour in zip(runs.items(), ("tab:blue", "tab:green", "tab:orange")):
         for k, run in enumerate(seeds.values()):
             iterations = [i for i, _ in run["curve"]]
@@ -188,10 +184,7 @@ def _plot(runs: dict, path: Path) -> None:
     ax.set_ylabel("meta-test return (held-out goals)")
     ax.set_title("Point robot, half-circle goals: after 200 exploration steps vs z from the prior")
     ax.legend(fontsize=8)
-    fig.tight_layout()
-    with atomic_output(path) as tmp:
-        fig.savefig(tmp, dpi=120)
-    plt.close(fig)
+    save_figure(fig, path)
 
 
 if __name__ == "__main__":

@@ -21,6 +21,7 @@ import torch
 from tqdm import tqdm
 
 from learning.envs.racer import EPISODE_STEPS, RacerEnv, RacerTask
+from learning.experiments.plotting import new_axes, save_figure
 from learning.rl.successor import ALGORITHMS, TransferConfig, make_agent
 from sim.atomic import atomic_output
 
@@ -110,12 +111,7 @@ def summarise(config: RacerTransferConfig, returns: dict[str, np.ndarray]) -> di
 
 def plot(config: RacerTransferConfig, returns: dict[str, np.ndarray], path: Path) -> None:
     """Average return per episode over environment steps, mean +- standard error over runs."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    fig, ax = plt.subplots(figsize=(9, 4))
+    fig, ax = new_axes(9, 4)
     for name, r in returns.items():
         steps = (np.arange(r.shape[1]) + 1) * EPISODE_STEPS
         mean = r.mean(axis=0)
@@ -128,10 +124,7 @@ def plot(config: RacerTransferConfig, returns: dict[str, np.ndarray], path: Path
     ax.set_ylabel("return per episode")
     ax.set_title(f"Racer: {config.tasks} sequential tasks, {config.runs} runs (mean ± s.e.)")
     ax.legend()
-    fig.tight_layout()
-    with atomic_output(path) as tmp:
-        fig.savefig(tmp, dpi=120)
-    plt.close(fig)
+    save_figure(fig, path)
 
 
 def run_experiment(config: RacerTransferConfig, out: Path) -> dict:

@@ -21,6 +21,7 @@ import numpy as np
 import torch
 from tqdm import tqdm
 
+from learning.experiments.plotting import new_axes, save_figure
 from learning.rl.replay import ReplayBuffer
 from learning.rl.sac import SAC, SACConfig
 from sim.atomic import atomic_output
@@ -158,12 +159,7 @@ def main() -> None:
 
 
 def _plot(results: dict, path: Path) -> None:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    fig, ax = plt.subplots(figsize=(7, 4))
+    fig, ax = new_axes(7, 4)
     for (name, runs), colour in zip(results.items(), ("tab:blue", "tab:orange")):
         for k, run in enumerate(runs.values()):
             steps, returns = zip(*run["curve"])
@@ -173,10 +169,7 @@ def _plot(results: dict, path: Path) -> None:
     ax.set_ylabel("evaluation return (5 episodes)")
     ax.set_title("SAC on Pendulum-v1 (one line per seed)")
     ax.legend()
-    fig.tight_layout()
-    with atomic_output(path) as tmp:
-        fig.savefig(tmp, dpi=120)
-    plt.close(fig)
+    save_figure(fig, path)
 
 
 if __name__ == "__main__":

@@ -21,7 +21,7 @@ import torch
 from torch import nn
 
 from learning.rl.networks import mlp
-from learning.rl.sac import SquashedGaussianActor, TwinCritic
+from learning.rl.sac import SquashedGaussianActor, TwinCritic, policy_improvement_step, soft_update
 
 Conditioning = Literal["pearl", "rbf", "matched"]
 
@@ -160,19 +160,6 @@ class PEARL:
         critic_loss.backward()
         self.critic_optimizer.step()
 
-        actor_input = torch.cat([obs, task.detach()], -1)
-        new_action, log_prob = self.actor(actor_input)
-        self.critic.requires_grad_(False)
-        actor_loss = (alpha * log_prob - torch.minimum(*self.critic(actor_input, new_action))).mean()
-        self.critic.requires_grad_(True)
-        self.actor_optimizer.zero_grad()
-        actor_loss.backward()
-        self.actor_optimizer.step()
-        alpha_loss = -(self.log_alpha * (log_prob.detach() + self.target_entropy)).mean()
-        self.alpha_optimizer.zero_grad()
-        alpha_loss.backward()
-        self.alpha_optimizer.step()
-        with torch.no_grad():
-            for target_p, p in zip(self.critic_target.parameters(), self.critic.parameters()):
-                target_p.mul_(1 - c.polyak).add_(c.polyak * p)
-        return {"critic_loss": critic_loss.item(), "actor_loss": actor_loss.item(), "kl": kl.item()}
+        actor_loss = policy_improvement_step(self, torch.cat([obs, task.detach()], -1))
+        soft_update(list(self.critic_target.parameters()), list(self.critic.parameters()), c.polyak)
+        return {"critic_loss": critic_loss.item(), "actor_loss": actor_loss, "kl": kl.item()}

@@ -80,6 +80,33 @@ class TwinCritic(nn.Module):
         return self.q1(x)[:, 0], self.q2(x)[:, 0]
 
 
+def policy_improvement_step(agent: SAC | object, actor_input: torch.Tensor) -> float:
+    """SAC's actor and temperature steps for an agent with actor, critic, optimisers, log_alpha, target_entropy.
+
+    The critic is frozen meanwhile, so no weight gradients are computed for it. actor_input (B, S).
+    Returns the actor loss.
+    """
+    alpha = agent.log_alpha.exp().detach()
+    new_action, log_prob = agent.actor(actor_input)
+    agent.critic.requires_grad_(False)
+    actor_loss = (alpha * log_prob - torch.minimum(*agent.critic(actor_input, new_action))).mean()
+    agent.critic.requires_grad_(True)
+    agent.actor_optimizer.zero_grad()
+    actor_loss.backward()
+    agent.actor_optimizer.step()
+    alpha_loss = -(agent.log_alpha * (log_prob.detach() + agent.target_entropy)).mean()
+    agent.alpha_optimizer.zero_grad()
+    alpha_loss.backward()
+    agent.alpha_optimizer.step()
+    return actor_loss.item()
+
+
+def soft_update(target: list[torch.Tensor], source: list[torch.Tensor], polyak: float) -> None:
+    """target <- (1 - polyak) target + polyak source, for lists of parameters."""
+    with torch.no_grad():
+        torch._foreach_lerp_(target, source, polyak)
+
+
 class SAC:
     """The agent: act(), update(batch), save()/load()."""
 
@@ -132,23 +159,10 @@ class SAC:
         critic_loss.backward()
         self.critic_optimizer.step()
 
-        new_action, log_prob = self.actor(obs)
-        self.critic.requires_grad_(False)
-        actor_loss = (alpha * log_prob - torch.minimum(*self.critic(obs, new_action))).mean()
-        self.critic.requires_grad_(True)
-        self.actor_optimizer.zero_grad()
-        actor_loss.backward()
-        self.actor_optimizer.step()
-
-        alpha_loss = -(self.log_alpha * (log_prob.detach() + self.target_entropy)).mean()
-        self.alpha_optimizer.zero_grad()
-        alpha_loss.backward()
-        self.alpha_optimizer.step()
-
-        with torch.no_grad():
-            torch._foreach_lerp_(self._target_parameters, self._critic_parameters, c.polyak)
+        actor_loss = policy_improvement_step(self, obs)
+        soft_update(self._target_parameters, self._critic_parameters, c.polyak)
         self.updates += 1
-        return {"critic_loss": critic_loss.item(), "actor_loss": actor_loss.item(), "alpha": self.alpha}
+        return {"critic_loss": critic_loss.item(), "actor_loss": actor_loss, "alpha": self.alpha}
 
     def state_dict(self) -> dict:
         """Everything needed to resume."""

@@ -1,0 +1,25 @@
+"""Figures for experiment results: off-screen (Agg) matplotlib, written atomically."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt
+
+from sim.atomic import atomic_output
+
+
+def new_axes(width_in: float = 7.0, height_in: float = 4.0) -> tuple[plt.Figure, plt.Axes]:
+    """A figure of the given size [inches] with one set of axes."""
+    return plt.subplots(figsize=(width_in, height_in))
+
+
+def save_figure(fig: plt.Figure, path: Path, dpi: int = 120) -> None:
+    """Lay out, write to `path` atomically, and close the figure."""
+    fig.tight_layout()
+    with atomic_output(path) as tmp:
+        fig.savefig(tmp, dpi=dpi)
+    plt.close(fig)
