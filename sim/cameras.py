@@ -26,6 +26,7 @@ import numpy as np
 
 from models.ari_v1 import FISHEYE_HORIZONTAL_FOV_RAD, FISHEYE_IMAGE_PX
 from sim.errors import ConfigError
+from sim.render_quality import named, prepare_model, set_scene_quality
 
 TAN_QUARTER_COEFFICIENTS = (1 / 48, 1 / 1920, 17 / 1290240, 31 / 92897280)
 _FACE_PAD = 1.04  # faces span tan = +-1.04 (92.2 deg): room for bilinear sampling at the seams
@@ -126,17 +127,13 @@ class _CubeAtlasRenderer:
     def __init__(self, model: mujoco.MjModel, face_px: int, faces: int, quality: str) -> None:
         self.model, self.n, self.faces = model, face_px, faces
         width = face_px * faces
-        model.vis.global_.offwidth = max(model.vis.global_.offwidth, width)
-        model.vis.global_.offheight = max(model.vis.global_.offheight, face_px)
-        if quality == "fast":
-            model.vis.quality.offsamples = 0
+        prepare_model(model, width, face_px, quality)
         self.gl = mujoco.GLContext(width, face_px)
         self.gl.make_current()
         self.context = mujoco.MjrContext(model, mujoco.mjtFontScale.mjFONTSCALE_150)
         mujoco.mjr_setBuffer(mujoco.mjtFramebuffer.mjFB_OFFSCREEN, self.context)
         self.scene = mujoco.MjvScene(model, maxgeom=10000)
-        self.scene.flags[mujoco.mjtRndFlag.mjRND_SHADOW] = quality == "full"
-        self.scene.flags[mujoco.mjtRndFlag.mjRND_REFLECTION] = quality == "full"
+        set_scene_quality(self.scene.flags, quality)
         self.option, self.perturb, self.free_camera = mujoco.MjvOption(), mujoco.MjvPerturb(), mujoco.MjvCamera()
         self.rect = mujoco.MjrRect(0, 0, width, face_px)
 
@@ -213,25 +210,15 @@ class PinholeCamera:
 
     def __init__(self, model: mujoco.MjModel, camera: str, width: int = 640, height: int = 480, quality: str = "fast"):
         self.model = model
-        self.camera_id = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_CAMERA, camera)
-        if self.camera_id < 0:
-            cameras = [model.camera(i).name for i in range(model.ncam)]
-            raise ConfigError(f"unknown camera '{camera}'; the model's cameras: {cameras}")
-        if width <= 0 or height <= 0:
-            raise ConfigError(f"camera image size must be positive, got {width}x{height}")
+        self.camera_id = named(model, mujoco.mjtObj.mjOBJ_CAMERA, camera)
+        prepare_model(model, width, height, quality)
         self.width, self.height = width, height
         fovy = np.radians(model.cam_fovy[self.camera_id])
         self.fy = (height / 2) / np.tan(fovy / 2)
         self.fx = self.fy
         self.cx, self.cy = (width - 1) / 2, (height - 1) / 2  # pixel centres at integer coordinates
-        model.vis.global_.offwidth = max(model.vis.global_.offwidth, width)
-        model.vis.global_.offheight = max(model.vis.global_.offheight, height)
-        if quality == "fast":
-            model.vis.quality.offsamples = 0
         self._renderer = mujoco.Renderer(model, height, width)
-        flags = self._renderer.scene.flags
-        flags[mujoco.mjtRndFlag.mjRND_SHADOW] = quality == "full"
-        flags[mujoco.mjtRndFlag.mjRND_REFLECTION] = quality == "full"
+        set_scene_quality(self._renderer.scene.flags, quality)
         u, v = np.meshgrid(np.arange(width), np.arange(height))
         self._ray_scale = np.sqrt(1 + ((u - self.cx) / self.fx) ** 2 + ((v - self.cy) / self.fy) ** 2).astype(
             np.float32
@@ -296,14 +283,8 @@ class FisheyeCamera:
         quality: str = "fast",
     ) -> None:
         self.model = model
-        self.site_id = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SITE, site)
-        if self.site_id < 0:
-            sites = [model.site(i).name for i in range(model.nsite)]
-            raise ConfigError(f"unknown camera site '{site}'; the model's sites: {sites}")
-        if width <= 0 or height <= 0:
-            raise ConfigError(f"fisheye image size must be positive, got {width}x{height}")
-        if quality not in ("fast", "full"):
-            raise ConfigError(f"unknown render quality '{quality}'; valid: fast, full")
+        self.site_id = named(model, mujoco.mjtObj.mjOBJ_SITE, site)
+        prepare_model(model, width, height, quality)
         self.lens = lens or KannalaBrandtLens.vendor_default(width, height)
         if (self.lens.width, self.lens.height) != (width, height):
             raise ConfigError(f"lens is for {self.lens.width}x{self.lens.height}, camera is {width}x{height}")

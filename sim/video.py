@@ -4,7 +4,6 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from pathlib import Path
-from typing import Literal
 
 import imageio.v2 as imageio
 import mujoco
@@ -13,40 +12,23 @@ from tqdm import tqdm
 
 from sim.atomic import atomic_output
 from sim.errors import ConfigError
-
-RenderQuality = Literal["fast", "full"]
+from sim.render_quality import RenderQuality, named, prepare_model, set_scene_quality
 
 
 class OffscreenRenderer:
-    """Renders a named camera of a model to (H, W, 3) uint8 images.
-
-    The "fast" profile (the default on CPUs) turns off shadows, reflections and multisampling,
-    which dominate software rendering time; "full" keeps them.
-    """
+    """Renders a named camera of a model to (H, W, 3) uint8 images, in the "fast" or "full" profile."""
 
     def __init__(
         self, model: mujoco.MjModel, width: int = 640, height: int = 480, quality: RenderQuality = "fast"
     ) -> None:
-        if width <= 0 or height <= 0:
-            raise ConfigError(f"image size must be positive, got {width}x{height}")
-        if quality not in ("fast", "full"):
-            raise ConfigError(f"unknown render quality '{quality}'; valid: fast, full")
+        prepare_model(model, width, height, quality)
         self.model = model
-        if quality == "fast":
-            model.vis.quality.offsamples = 0
-        model.vis.global_.offwidth = max(model.vis.global_.offwidth, width)
-        model.vis.global_.offheight = max(model.vis.global_.offheight, height)
         self._renderer = mujoco.Renderer(model, height, width)
-        flags = self._renderer.scene.flags
-        flags[mujoco.mjtRndFlag.mjRND_SHADOW] = quality == "full"
-        flags[mujoco.mjtRndFlag.mjRND_REFLECTION] = quality == "full"
+        set_scene_quality(self._renderer.scene.flags, quality)
 
     def render(self, data: mujoco.MjData, camera: str) -> np.ndarray:
         """One frame from `camera` (a camera name in the model)."""
-        if mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_CAMERA, camera) < 0:
-            names = [self.model.camera(i).name for i in range(self.model.ncam)]
-            raise ConfigError(f"unknown camera '{camera}'; valid: {names}")
-        self._renderer.update_scene(data, camera)
+        self._renderer.update_scene(data, named(self.model, mujoco.mjtObj.mjOBJ_CAMERA, camera))
         return self._renderer.render()
 
     def close(self) -> None:

@@ -120,7 +120,7 @@ def test_pinhole_projection_matches_its_render(scene):
 
 def test_bad_camera_requests_fail_clearly(scene):
     model, _ = scene
-    with pytest.raises(ConfigError, match="unknown camera site 'nope'"):
+    with pytest.raises(ConfigError, match="unknown site 'nope'"):
         FisheyeCamera(model, "nope")
     with pytest.raises(ConfigError, match="positive"):
         FisheyeCamera(model, "cam", -800, 448)
