@@ -23,6 +23,7 @@ from tqdm import tqdm
 
 from learning.envs.point_robot import EPISODE_STEPS, MAX_STEP, PointRobotEnv, sample_goal_angles
 from learning.experiments.plotting import new_axes, save_figure
+from learning.experiments.tensorboard import run_writer
 from learning.rl.pearl import PEARL, PEARLConfig
 from learning.rl.replay import ReplayBuffer
 from sim.atomic import atomic_output
@@ -84,9 +85,10 @@ def meta_test(agent: PEARL, angles: np.ndarray, config: MetaConfig, rng: np.rand
     return {"adapted_return": float(np.mean(adapted)), "prior_return": float(np.mean(prior))}
 
 
-def meta_train(config: MetaConfig, conditioning: str, seed: int) -> dict:
-    """Meta-train one agent; returns its meta-test curve and final meta-test."""
+def meta_train(config: MetaConfig, conditioning: str, seed: int, out: Path | None = None) -> dict:
+    """Meta-train one agent; returns its meta-test curve and final meta-test (TensorBoard under out)."""
     torch.set_num_threads(1)
+    writer = run_writer(out, f"{conditioning}_seed{seed}") if out is not None else None
     rng = np.random.default_rng(seed)
     train_angles = sample_goal_angles(np.random.default_rng(1000), config.train_tasks)
     test_angles = sample_goal_angles(np.random.default_rng(2000), config.test_tasks)
@@ -119,12 +121,17 @@ def meta_train(config: MetaConfig, conditioning: str, seed: int) -> dict:
             agent.update(context, batch)
         if (iteration + 1) % 10 == 0 or iteration + 1 == config.iterations:
             curve.append((iteration + 1, meta_test(agent, test_angles, config, np.random.default_rng(seed + 7))))
+            if writer is not None:
+                for key, value in curve[-1][1].items():
+                    writer.add_scalar(f"meta_test/{key}", value, iteration + 1)
+    if writer is not None:
+        writer.close()
     return {"curve": curve, "final": curve[-1][1]}
 
 
-def _job(args: tuple[MetaConfig, str, int]) -> tuple[str, int, dict]:
-    config, conditioning, seed = args
-    return conditioning, seed, meta_train(config, conditioning, seed)
+def _job(args: tuple[MetaConfig, str, int, Path]) -> tuple[str, int, dict]:
+    config, conditioning, seed, out = args
+    return conditioning, seed, meta_train(config, conditioning, seed, out)
 
 
 def main() -> None:
@@ -141,7 +148,7 @@ def main() -> None:
     args.out.mkdir(parents=True, exist_ok=True)
     with atomic_output(args.out / "config.json") as tmp:
         tmp.write_text(json.dumps(dataclasses.asdict(config), indent=2))
-    jobs = [(config, c, s) for c in config.conditionings for s in config.seeds]
+    jobs = [(config, c, s, args.out) for c in config.conditionings for s in config.seeds]
     with multiprocessing.get_context("spawn").Pool(config.workers) as pool:
         results = list(tqdm(pool.imap(_job, jobs), total=len(jobs), desc="meta-training", unit="run"))
     runs = {c: {s: r for cc, s, r in results if cc == c} for c in config.conditionings}

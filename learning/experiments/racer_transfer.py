@@ -22,6 +22,7 @@ from tqdm import tqdm
 
 from learning.envs.racer import EPISODE_STEPS, RacerEnv, RacerTask
 from learning.experiments.plotting import new_axes, save_figure
+from learning.experiments.tensorboard import run_writer
 from learning.rl.successor import ALGORITHMS, TransferConfig, make_agent
 from sim.atomic import atomic_output
 
@@ -58,9 +59,10 @@ def task_sequence(config: RacerTransferConfig, run: int) -> list[RacerTask]:
     return [RacerTask.sample(rng) for _ in range(config.tasks)]
 
 
-def run_agent(config: RacerTransferConfig, algorithm: str, run: int) -> list[float]:
-    """Episode returns (tasks * episodes per task,) of one agent in one run."""
+def run_agent(config: RacerTransferConfig, algorithm: str, run: int, out: Path | None = None) -> list[float]:
+    """Episode returns (tasks * episodes per task,) of one agent in one run; logged to TensorBoard under out."""
     torch.set_num_threads(1)
+    writer = run_writer(out, f"{algorithm}_run{run}") if out is not None else None
     env = RacerEnv()
     agent = make_agent(algorithm, 120, 3, 3, config.agent, seed=config.seed * 1000 + run)
     returns = []
@@ -77,13 +79,17 @@ def run_agent(config: RacerTransferConfig, algorithm: str, run: int) -> list[flo
                 state = next_state
                 total += reward
             returns.append(total)
+            if writer is not None:
+                writer.add_scalar("return_per_episode", total, episode * EPISODE_STEPS)
             episode += 1
+    if writer is not None:
+        writer.close()
     return returns
 
 
-def _job(args: tuple[RacerTransferConfig, str, int]) -> tuple[str, int, list[float]]:
-    config, algorithm, run = args
-    return algorithm, run, run_agent(config, algorithm, run)
+def _job(args: tuple[RacerTransferConfig, str, int, Path]) -> tuple[str, int, list[float]]:
+    config, algorithm, run, out = args
+    return algorithm, run, run_agent(config, algorithm, run, out)
 
 
 def summarise(config: RacerTransferConfig, returns: dict[str, np.ndarray]) -> dict:
@@ -133,7 +139,7 @@ def run_experiment(config: RacerTransferConfig, out: Path) -> dict:
     out.mkdir(parents=True, exist_ok=True)
     with atomic_output(out / "config.json") as tmp:
         tmp.write_text(json.dumps(dataclasses.asdict(config), indent=2))
-    jobs = [(config, name, run) for run in range(config.runs) for name in config.agents]
+    jobs = [(config, name, run, out) for run in range(config.runs) for name in config.agents]
     results: dict[str, dict[int, list[float]]] = {name: {} for name in config.agents}
     if config.workers == 1:
         iterator = map(_job, jobs)

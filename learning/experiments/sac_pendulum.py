@@ -22,6 +22,7 @@ import torch
 from tqdm import tqdm
 
 from learning.experiments.plotting import new_axes, save_figure
+from learning.experiments.tensorboard import run_writer
 from learning.rl.replay import ReplayBuffer
 from learning.rl.sac import SAC, SACConfig
 from sim.atomic import atomic_output
@@ -54,9 +55,10 @@ def evaluate(policy, seed: int, episodes: int) -> float:
     return float(np.mean(returns))
 
 
-def train_ours(config: PendulumConfig, seed: int) -> dict:
-    """Our SAC on Pendulum-v1: evaluation curve, final return, wall time and updates per second."""
+def train_ours(config: PendulumConfig, seed: int, out: Path | None = None) -> dict:
+    """Our SAC on Pendulum-v1: evaluation curve, final return, wall time, updates/s; TensorBoard under out."""
     torch.set_num_threads(1)
+    writer = run_writer(out, f"ours_seed{seed}") if out is not None else None
     env = gym.make("Pendulum-v1")
     agent = SAC(3, 1, config.sac, seed=seed)
     rng = np.random.default_rng(seed)
@@ -77,6 +79,11 @@ def train_ours(config: PendulumConfig, seed: int) -> dict:
             update_time += time.perf_counter() - t
         if step % config.eval_every == 0:
             curve.append((step, evaluate(lambda o: 2.0 * agent.act(o, deterministic=True), seed, config.eval_episodes)))
+            if writer is not None:
+                writer.add_scalar("evaluation_return", curve[-1][1], step)
+                writer.add_scalar("alpha", agent.alpha, step)
+    if writer is not None:
+        writer.close()
     return {
         "curve": curve,
         "final_return": curve[-1][1],
@@ -137,7 +144,7 @@ def main() -> None:
     args.out.mkdir(parents=True, exist_ok=True)
     with atomic_output(args.out / "config.json") as tmp:
         tmp.write_text(json.dumps(dataclasses.asdict(config), indent=2))
-    results = {"ours": {s: train_ours(config, s) for s in config.seeds}}
+    results = {"ours": {s: train_ours(config, s, args.out) for s in config.seeds}}
     sb3 = {s: train_sb3(config, s) for s in config.seeds}
     if all(v is not None for v in sb3.values()):
         results["sb3"] = sb3

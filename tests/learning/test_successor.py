@@ -118,3 +118,4 @@ def test_experiment_smoke_in_a_subprocess(tmp_path):
     assert (tmp_path / "returns.png").stat().st_size > 0
     config = json.loads((tmp_path / "config.json").read_text())
     assert config["tasks"] == 2
+    assert len(list((tmp_path / "tensorboard").glob("*_run*/events.out.tfevents.*"))) == 6  # 3 agents x 2 runs
