@@ -26,6 +26,7 @@ from learning.experiments.plotting import new_axes, save_figure
 from learning.experiments.tensorboard import run_writer
 from learning.rl.pearl import PEARL, PEARLConfig
 from learning.rl.replay import ReplayBuffer
+from learning.rl.sac import SAC, SACConfig
 from sim.atomic import atomic_output
 
 CONDITIONINGS = ("pearl", "rbf", "matched")
@@ -129,6 +130,36 @@ def meta_train(config: MetaConfig, conditioning: str, seed: int, out: Path | Non
     return {"curve": curve, "final": curve[-1][1]}
 
 
+def sac_200(config: MetaConfig, seed: int, updates_per_observation: int = 10) -> float:
+    """D6.5's SAC-200 baseline: per test task a fresh SAC trained only on 200 exploration steps
+    (random actions), with many gradient steps per observation; mean return of one episode per task."""
+    torch.set_num_threads(1)
+    rng = np.random.default_rng(seed)
+    env = PointRobotEnv()
+    returns = []
+    for angle in sample_goal_angles(np.random.default_rng(2000), config.test_tasks):
+        env.set_task(float(angle))
+        agent = SAC(2, 2, SACConfig(hidden=config.pearl.hidden, batch_size=config.batch_size), seed=seed)
+        buffer = ReplayBuffer(
+            config.exploration_steps, {"obs": (2,), "action": (2,), "reward": (), "next_obs": (2,), "done": ()}
+        )
+        obs, _ = env.reset()
+        for _ in range(config.exploration_steps):
+            action = rng.uniform(-1, 1, 2)
+            next_obs, reward, _, truncated, _ = env.step(MAX_STEP * action)
+            buffer.add(obs=obs, action=action, reward=config.pearl.reward_scale * reward, next_obs=next_obs, done=0.0)
+            obs = env.reset()[0] if truncated else next_obs
+        for _ in range(config.exploration_steps * updates_per_observation):
+            agent.update(buffer.sample(config.batch_size, rng))
+        obs, _ = env.reset()
+        total = 0.0
+        for _ in range(EPISODE_STEPS):
+            obs, reward, _, _, _ = env.step(MAX_STEP * agent.act(obs, deterministic=True))
+            total += reward
+        returns.append(total)
+    return float(np.mean(returns))
+
+
 def _job(args: tuple[MetaConfig, str, int, Path]) -> tuple[str, int, dict]:
     config, conditioning, seed, out = args
     return conditioning, seed, meta_train(config, conditioning, seed, out)
@@ -141,7 +172,18 @@ def main() -> None:
     parser.add_argument("--seeds", default="0,1")
     parser.add_argument("--workers", type=int, default=2)
     parser.add_argument("--out", type=Path, default=Path("results/pearl_point_robot"))
+    parser.add_argument("--sac-200-only", action="store_true", help="run only the SAC-200 baseline")
     args = parser.parse_args()
+    if args.sac_200_only:
+        config = MetaConfig(seeds=tuple(int(s) for s in args.seeds.split(",")))
+        baseline = {
+            "sac_200_return": {s: sac_200(config, s) for s in config.seeds},
+            "command": f"python -m learning.experiments.pearl_point_robot --sac-200-only --seeds {args.seeds}",
+        }
+        with atomic_output(args.out / "sac_200.json") as tmp:
+            tmp.write_text(json.dumps(baseline, indent=2))
+        print(f"SAC-200: {baseline['sac_200_return']}")
+        return
     config = MetaConfig(
         iterations=args.iterations, seeds=tuple(int(s) for s in args.seeds.split(",")), workers=args.workers
     )

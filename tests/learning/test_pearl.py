@@ -92,3 +92,10 @@ def test_meta_training_smoke():
     )
     result = meta_train(config, "pearl", seed=0)
     assert set(result["final"]) == {"adapted_return", "prior_return"}
+
+
+def test_sac_200_baseline_smoke():
+    from learning.experiments.pearl_point_robot import sac_200
+
+    config = MetaConfig(test_tasks=1, exploration_steps=40, batch_size=8, pearl=PEARLConfig(**SMALL))
+    assert np.isfinite(sac_200(config, seed=0, updates_per_observation=1))
