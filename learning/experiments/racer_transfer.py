@@ -1,10 +1,11 @@
 """D6.5's racer comparison: QL, SF-QL and SFR-QL over sequential tasks with GPI transfer.
 
-Run: `python -m learning.experiments.racer_transfer [--tasks 8 --steps-per-task 8000 --runs 5 --workers 2 --out DIR]`.
-Every run draws its own task sequence (the same for all agents of that run) from the seed; runs and
-agents are independent jobs, run in parallel local processes (one torch thread each); the same
-seeds give the same results whatever the number of workers. Writes the resolved config, per-episode
-returns, a summary with mean +- standard error and Welch's t-tests, and a plot.
+Run: `python -m learning.experiments.racer_transfer [--tasks 8 --steps-per-task 8000 --runs 5
+--workers 2 --ray ADDRESS --out DIR]`. Every run draws its own task sequence (the same for all agents
+of that run) from the seed; runs and agents are independent jobs, run in parallel local processes
+(one torch thread each) or on a Ray cluster; the same seeds give the same results either way.
+Writes the resolved config, per-episode returns, a summary with mean +- standard error and Welch's
+t-tests, a plot, and TensorBoard logs.
 """
 
 from __future__ import annotations
@@ -13,6 +14,7 @@ import argparse
 import dataclasses
 import json
 import multiprocessing
+from collections.abc import Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -37,6 +39,7 @@ class RacerTransferConfig:
     runs: int = 5  # D6.5: 10
     seed: int = 0
     workers: int = 2
+    ray_address: str | None = None  # run the jobs on a Ray cluster ("local" starts one here) instead
     agent: TransferConfig = field(default_factory=TransferConfig)
 
     def validate(self) -> None:
@@ -92,6 +95,28 @@ def _job(args: tuple[RacerTransferConfig, str, int, Path]) -> tuple[str, int, li
     return algorithm, run, run_agent(config, algorithm, run, out)
 
 
+def _run_jobs(config: RacerTransferConfig, jobs: list) -> Iterator[tuple[str, int, list[float]]]:
+    """Results of the jobs in any order: in this process, local worker processes, or on Ray.
+
+    Every job seeds itself from (seed, agent, run), so where it runs does not change its result.
+    """
+    if config.ray_address is not None:
+        import ray  # optional: pip install -e ".[cluster]"
+
+        ray.init(address=None if config.ray_address == "local" else config.ray_address, ignore_reinit_error=True)
+        remote = ray.remote(num_cpus=1)(_job)
+        pending = [remote.remote(job) for job in jobs]
+        while pending:
+            done, pending = ray.wait(pending, num_returns=1)
+            yield ray.get(done[0])
+        return
+    if config.workers == 1:
+        yield from map(_job, jobs)
+        return
+    with multiprocessing.get_context("spawn").Pool(config.workers) as pool:
+        yield from pool.imap_unordered(_job, jobs)
+
+
 def summarise(config: RacerTransferConfig, returns: dict[str, np.ndarray]) -> dict:
     """Mean +- standard error over runs of the average return per episode, per task and overall; t-tests."""
     from scipy import stats
@@ -141,19 +166,8 @@ def run_experiment(config: RacerTransferConfig, out: Path) -> dict:
         tmp.write_text(json.dumps(dataclasses.asdict(config), indent=2))
     jobs = [(config, name, run, out) for run in range(config.runs) for name in config.agents]
     results: dict[str, dict[int, list[float]]] = {name: {} for name in config.agents}
-    if config.workers == 1:
-        iterator = map(_job, jobs)
-        pool = None
-    else:
-        pool = multiprocessing.get_context("spawn").Pool(config.workers)
-        iterator = pool.imap_unordered(_job, jobs)
-    try:
-        for name, run, returns in tqdm(iterator, total=len(jobs), desc="racer jobs", unit="job"):
-            results[name][run] = returns
-    finally:
-        if pool is not None:
-            pool.close()
-            pool.join()
+    for name, run, returns in tqdm(_run_jobs(config, jobs), total=len(jobs), desc="racer jobs", unit="job"):
+        results[name][run] = returns
     arrays = {name: np.array([runs[r] for r in sorted(runs)]) for name, runs in results.items()}
     with atomic_output(out / "returns.json") as tmp:
         tmp.write_text(json.dumps({name: a.round(3).tolist() for name, a in arrays.items()}))
@@ -177,6 +191,7 @@ def main() -> None:
     parser.add_argument("--runs", type=int, default=defaults.runs)
     parser.add_argument("--seed", type=int, default=defaults.seed)
     parser.add_argument("--workers", type=int, default=defaults.workers)
+    parser.add_argument("--ray", default=None, metavar="ADDRESS", help='run on a Ray cluster ("local": start one)')
     parser.add_argument("--agents", default=",".join(defaults.agents))
     parser.add_argument("--out", type=Path, default=Path("results/racer_transfer"))
     args = parser.parse_args()
@@ -187,6 +202,7 @@ def main() -> None:
         runs=args.runs,
         seed=args.seed,
         workers=args.workers,
+        ray_address=args.ray,
     )
     summary = run_experiment(config, args.out)
     for name, s in summary["agents"].items():

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import subprocess
 import sys
@@ -119,3 +120,15 @@ def test_experiment_smoke_in_a_subprocess(tmp_path):
     config = json.loads((tmp_path / "config.json").read_text())
     assert config["tasks"] == 2
     assert len(list((tmp_path / "tensorboard").glob("*_run*/events.out.tfevents.*"))) == 6  # 3 agents x 2 runs
+
+
+def test_results_do_not_depend_on_where_jobs_run(tmp_path):
+    from learning.experiments.racer_transfer import run_experiment
+
+    base = RacerTransferConfig(agents=("QL", "SFR-QL"), tasks=1, steps_per_task=200, runs=2, workers=1)
+    serial = run_experiment(base, tmp_path / "serial")
+    parallel = run_experiment(dataclasses.replace(base, workers=2), tmp_path / "parallel")
+    assert serial["agents"] == parallel["agents"]
+    pytest.importorskip("ray")
+    on_ray = run_experiment(dataclasses.replace(base, ray_address="local"), tmp_path / "ray")
+    assert serial["agents"] == on_ray["agents"]
