@@ -26,6 +26,7 @@ from learning.experiments.plotting import new_axes, save_figure
 from learning.experiments.tensorboard import run_writer
 from learning.rl.pearl import PEARL, PEARLConfig
 from learning.rl.replay import ReplayBuffer
+from learning.rl.spaces import check_spaces
 from learning.rl.sac import SAC, SACConfig
 from sim.atomic import atomic_output
 
@@ -96,6 +97,7 @@ def meta_train(config: MetaConfig, conditioning: str, seed: int, out: Path | Non
     pearl_config = dataclasses.replace(config.pearl, conditioning=conditioning, latent=config.latent)  # type: ignore[arg-type]
     agent = PEARL(2, 2, pearl_config, seed=seed)
     env = PointRobotEnv()
+    check_spaces("PEARL", env.observation_space, env.action_space)
     shapes = {"obs": (2,), "action": (2,), "reward": (), "next_obs": (2,), "done": ()}
     buffers = [ReplayBuffer(10_000, shapes) for _ in train_angles]
     contexts = [ReplayBuffer(400, {"transition": (7,)}) for _ in train_angles]  # recent data, for the encoder

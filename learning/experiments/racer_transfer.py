@@ -25,6 +25,7 @@ from tqdm import tqdm
 from learning.envs.racer import EPISODE_STEPS, RacerEnv, RacerTask
 from learning.experiments.plotting import new_axes, save_figure
 from learning.experiments.tensorboard import run_writer
+from learning.rl.spaces import check_spaces
 from learning.rl.successor import ALGORITHMS, TransferConfig, make_agent
 from sim.atomic import atomic_output
 
@@ -54,6 +55,9 @@ class RacerTransferConfig:
                 f"steps_per_task must be a positive multiple of {EPISODE_STEPS}, got {self.steps_per_task}"
             )
         self.agent.validate()
+        env = RacerEnv()
+        for name in self.agents:
+            check_spaces(name, env.observation_space, env.action_space)
 
 
 def task_sequence(config: RacerTransferConfig, run: int) -> list[RacerTask]:

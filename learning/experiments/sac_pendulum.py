@@ -24,6 +24,7 @@ from tqdm import tqdm
 from learning.experiments.plotting import new_axes, save_figure
 from learning.experiments.tensorboard import run_writer
 from learning.rl.replay import ReplayBuffer
+from learning.rl.spaces import check_spaces
 from learning.rl.sac import SAC, SACConfig
 from sim.atomic import atomic_output
 
@@ -60,6 +61,7 @@ def train_ours(config: PendulumConfig, seed: int, out: Path | None = None) -> di
     torch.set_num_threads(1)
     writer = run_writer(out, f"ours_seed{seed}") if out is not None else None
     env = gym.make("Pendulum-v1")
+    check_spaces("SAC", env.observation_space, env.action_space)
     agent = SAC(3, 1, config.sac, seed=seed)
     rng = np.random.default_rng(seed)
     buffer = ReplayBuffer(config.steps, {"obs": (3,), "action": (1,), "reward": (), "next_obs": (3,), "done": ()})
