@@ -26,8 +26,8 @@ from learning.experiments.plotting import new_axes, save_figure
 from learning.experiments.tensorboard import run_writer
 from learning.rl.pearl import PEARL, PEARLConfig
 from learning.rl.replay import ReplayBuffer
-from learning.rl.spaces import check_spaces
 from learning.rl.sac import SAC, SACConfig
+from learning.rl.spaces import check_spaces
 from sim.atomic import atomic_output
 
 CONDITIONINGS = ("pearl", "rbf", "matched")

@@ -24,8 +24,8 @@ from tqdm import tqdm
 from learning.experiments.plotting import new_axes, save_figure
 from learning.experiments.tensorboard import run_writer
 from learning.rl.replay import ReplayBuffer
-from learning.rl.spaces import check_spaces
 from learning.rl.sac import SAC, SACConfig
+from learning.rl.spaces import check_spaces
 from sim.atomic import atomic_output
 
 
