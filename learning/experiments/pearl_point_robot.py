@@ -22,6 +22,7 @@ import torch
 from tqdm import tqdm
 
 from learning.envs.point_robot import EPISODE_STEPS, MAX_STEP, PointRobotEnv, sample_goal_angles
+from learning.experiments.configs import load_config
 from learning.experiments.plotting import new_axes, save_figure
 from learning.experiments.tensorboard import run_writer
 from learning.rl.pearl import PEARL, PEARLConfig
@@ -170,25 +171,30 @@ def _job(args: tuple[MetaConfig, str, int, Path]) -> tuple[str, int, dict]:
 def main() -> None:
     """Command line: meta-train every conditioning and seed in parallel processes; write results and a plot."""
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    parser.add_argument("--iterations", type=int, default=40)
-    parser.add_argument("--seeds", default="0,1")
-    parser.add_argument("--workers", type=int, default=2)
+    parser.add_argument("--config", type=Path, default=None, help="JSON config file (flags override it)")
+    parser.add_argument("--iterations", type=int)
+    parser.add_argument("--seeds", help="comma-separated seeds")
+    parser.add_argument("--workers", type=int)
     parser.add_argument("--out", type=Path, default=Path("results/pearl_point_robot"))
     parser.add_argument("--sac-200-only", action="store_true", help="run only the SAC-200 baseline")
     args = parser.parse_args()
+    config = load_config(MetaConfig, args.config) if args.config else MetaConfig()
+    overrides = {
+        "iterations": args.iterations,
+        "workers": args.workers,
+        "seeds": tuple(int(s) for s in args.seeds.split(",")) if args.seeds else None,
+    }
+    config = dataclasses.replace(config, **{k: v for k, v in overrides.items() if v is not None})
+    seeds = ",".join(str(s) for s in config.seeds)
     if args.sac_200_only:
-        config = MetaConfig(seeds=tuple(int(s) for s in args.seeds.split(",")))
         baseline = {
             "sac_200_return": {s: sac_200(config, s) for s in config.seeds},
-            "command": f"python -m learning.experiments.pearl_point_robot --sac-200-only --seeds {args.seeds}",
+            "command": f"python -m learning.experiments.pearl_point_robot --sac-200-only --seeds {seeds}",
         }
         with atomic_output(args.out / "sac_200.json") as tmp:
             tmp.write_text(json.dumps(baseline, indent=2))
         print(f"SAC-200: {baseline['sac_200_return']}")
         return
-    config = MetaConfig(
-        iterations=args.iterations, seeds=tuple(int(s) for s in args.seeds.split(",")), workers=args.workers
-    )
     args.out.mkdir(parents=True, exist_ok=True)
     with atomic_output(args.out / "config.json") as tmp:
         tmp.write_text(json.dumps(dataclasses.asdict(config), indent=2))
@@ -204,7 +210,7 @@ def main() -> None:
         for c in config.conditionings
     }
     summary["command"] = (
-        f"python -m learning.experiments.pearl_point_robot --iterations {config.iterations} --seeds {args.seeds}"
+        f"python -m learning.experiments.pearl_point_robot --iterations {config.iterations} --seeds {seeds}"
     )
     with atomic_output(args.out / "results.json") as tmp:
         tmp.write_text(json.dumps({"summary": summary, "runs": runs}, indent=2))

@@ -23,6 +23,7 @@ import torch
 from tqdm import tqdm
 
 from learning.envs.racer import EPISODE_STEPS, RacerEnv, RacerTask
+from learning.experiments.configs import load_config
 from learning.experiments.plotting import new_axes, save_figure
 from learning.experiments.tensorboard import run_writer
 from learning.rl.spaces import check_spaces
@@ -187,27 +188,29 @@ def run_experiment(config: RacerTransferConfig, out: Path) -> dict:
 
 
 def main() -> None:
-    """Command line."""
+    """Command line: a config file (e.g. a run's saved config.json) and/or flags overriding its fields."""
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    defaults = RacerTransferConfig()
-    parser.add_argument("--tasks", type=int, default=defaults.tasks)
-    parser.add_argument("--steps-per-task", type=int, default=defaults.steps_per_task)
-    parser.add_argument("--runs", type=int, default=defaults.runs)
-    parser.add_argument("--seed", type=int, default=defaults.seed)
-    parser.add_argument("--workers", type=int, default=defaults.workers)
+    parser.add_argument("--config", type=Path, default=None, help="JSON config file")
+    parser.add_argument("--tasks", type=int)
+    parser.add_argument("--steps-per-task", type=int)
+    parser.add_argument("--runs", type=int)
+    parser.add_argument("--seed", type=int)
+    parser.add_argument("--workers", type=int)
+    parser.add_argument("--agents", help="comma-separated: QL, SF-QL, SFR-QL")
     parser.add_argument("--ray", default=None, metavar="ADDRESS", help='run on a Ray cluster ("local": start one)')
-    parser.add_argument("--agents", default=",".join(defaults.agents))
     parser.add_argument("--out", type=Path, default=Path("results/racer_transfer"))
     args = parser.parse_args()
-    config = RacerTransferConfig(
-        agents=tuple(a.strip() for a in args.agents.split(",")),
-        tasks=args.tasks,
-        steps_per_task=args.steps_per_task,
-        runs=args.runs,
-        seed=args.seed,
-        workers=args.workers,
-        ray_address=args.ray,
-    )
+    config = load_config(RacerTransferConfig, args.config) if args.config else RacerTransferConfig()
+    overrides = {
+        "tasks": args.tasks,
+        "steps_per_task": args.steps_per_task,
+        "runs": args.runs,
+        "seed": args.seed,
+        "workers": args.workers,
+        "ray_address": args.ray,
+        "agents": tuple(a.strip() for a in args.agents.split(",")) if args.agents else None,
+    }
+    config = dataclasses.replace(config, **{k: v for k, v in overrides.items() if v is not None})
     summary = run_experiment(config, args.out)
     for name, s in summary["agents"].items():
         print(f"{name:7s} mean return per episode {s['mean_return']:.1f} ± {s['standard_error']:.1f}")

@@ -21,6 +21,7 @@ import numpy as np
 import torch
 from tqdm import tqdm
 
+from learning.experiments.configs import load_config
 from learning.experiments.plotting import new_axes, save_figure
 from learning.experiments.tensorboard import run_writer
 from learning.rl.replay import ReplayBuffer
@@ -138,11 +139,16 @@ def train_sb3(config: PendulumConfig, seed: int) -> dict | None:
 def main() -> None:
     """Command line: train both, write results."""
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    parser.add_argument("--steps", type=int, default=20_000)
-    parser.add_argument("--seeds", default="0,1,2")
+    parser.add_argument("--config", type=Path, default=None, help="JSON config file (flags override it)")
+    parser.add_argument("--steps", type=int)
+    parser.add_argument("--seeds", help="comma-separated seeds")
     parser.add_argument("--out", type=Path, default=Path("results/sac_pendulum"))
     args = parser.parse_args()
-    config = PendulumConfig(steps=args.steps, seeds=tuple(int(s) for s in args.seeds.split(",")))
+    config = load_config(PendulumConfig, args.config) if args.config else PendulumConfig()
+    if args.steps is not None:
+        config = dataclasses.replace(config, steps=args.steps)
+    if args.seeds:
+        config = dataclasses.replace(config, seeds=tuple(int(s) for s in args.seeds.split(",")))
     args.out.mkdir(parents=True, exist_ok=True)
     with atomic_output(args.out / "config.json") as tmp:
         tmp.write_text(json.dumps(dataclasses.asdict(config), indent=2))
@@ -159,7 +165,8 @@ def main() -> None:
         for name, runs in results.items()
     }
     summary["ours"]["updates_per_s"] = float(np.mean([r["updates_per_s"] for r in results["ours"].values()]))
-    summary["command"] = f"python -m learning.experiments.sac_pendulum --steps {config.steps} --seeds {args.seeds}"
+    seeds = ",".join(str(s) for s in config.seeds)
+    summary["command"] = f"python -m learning.experiments.sac_pendulum --steps {config.steps} --seeds {seeds}"
     with atomic_output(args.out / "results.json") as tmp:
         tmp.write_text(json.dumps({"summary": summary, "runs": results}, indent=2))
     _plot(results, args.out / "curves.png")

@@ -132,3 +132,14 @@ def test_results_do_not_depend_on_where_jobs_run(tmp_path):
     pytest.importorskip("ray")
     on_ray = run_experiment(dataclasses.replace(base, ray_address="local"), tmp_path / "ray")
     assert serial["agents"] == on_ray["agents"]
+
+
+def test_configs_round_trip_through_json_and_reject_unknown_fields(tmp_path):
+    from learning.experiments.configs import from_dict, load_config
+
+    config = RacerTransferConfig(tasks=3, agents=("QL",), agent=TransferConfig(hidden=(10, 10)))
+    path = tmp_path / "config.json"
+    path.write_text(json.dumps(dataclasses.asdict(config)))
+    assert load_config(RacerTransferConfig, path) == config
+    with pytest.raises(ValueError, match=r"config.agent: unknown field\(s\) \['hiden'\]"):
+        from_dict(RacerTransferConfig, {"agent": {"hiden": [3]}})
