@@ -7,7 +7,6 @@ atomically and read with `torch.load(weights_only=True)`.
 
 from __future__ import annotations
 
-import pickle
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -15,15 +14,12 @@ import numpy as np
 import torch
 from torch import nn
 
+from learning.rl.checkpoint import CheckpointError, load_checkpoint, restore_modules, save_checkpoint
 from learning.rl.networks import mlp
-from sim.atomic import atomic_output
-from sim.errors import AriTwinError
 
 LOG_STD_RANGE = (-20.0, 2.0)
 
-
-class CheckpointError(AriTwinError):
-    """A checkpoint is missing, corrupt, or does not fit the agent."""
+__all__ = ["SAC", "CheckpointError", "SACConfig", "SquashedGaussianActor", "TwinCritic"]
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -164,46 +160,26 @@ class SAC:
         self.updates += 1
         return {"critic_loss": critic_loss.item(), "actor_loss": actor_loss, "alpha": self.alpha}
 
-    def state_dict(self) -> dict:
-        """Everything needed to resume."""
+    def _modules(self) -> dict:
         return {
-            "shape": list(self.shape),
-            "actor": self.actor.state_dict(),
-            "critic": self.critic.state_dict(),
-            "critic_target": self.critic_target.state_dict(),
-            "log_alpha": self.log_alpha.detach().clone(),
-            "actor_optimizer": self.actor_optimizer.state_dict(),
-            "critic_optimizer": self.critic_optimizer.state_dict(),
-            "alpha_optimizer": self.alpha_optimizer.state_dict(),
-            "updates": self.updates,
+            "actor": self.actor,
+            "critic": self.critic,
+            "critic_target": self.critic_target,
+            "actor_optimizer": self.actor_optimizer,
+            "critic_optimizer": self.critic_optimizer,
+            "alpha_optimizer": self.alpha_optimizer,
         }
 
     def save(self, path: Path | str) -> Path:
-        """Write a checkpoint atomically."""
-        with atomic_output(path) as tmp:
-            torch.save(self.state_dict(), tmp)
-        return Path(path)
+        """Write a checkpoint atomically: networks, optimisers, temperature, update count."""
+        state = {name: m.state_dict() for name, m in self._modules().items()}
+        state.update(log_alpha=self.log_alpha.detach().clone(), updates=self.updates)
+        return save_checkpoint(path, "SAC", list(self.shape), state)
 
     def load(self, path: Path | str) -> None:
         """Restore a checkpoint; a missing, corrupt or mismatched one raises CheckpointError."""
-        try:
-            state = torch.load(path, weights_only=True)
-        except (OSError, RuntimeError, EOFError, ValueError, pickle.UnpicklingError) as err:
-            raise CheckpointError(f"cannot read checkpoint {path}: {err}") from err
-        if not isinstance(state, dict) or list(state.get("shape", [])) != list(self.shape):
-            raise CheckpointError(
-                f"checkpoint {path} is for shape {state.get('shape') if isinstance(state, dict) else '?'}, "
-                f"this agent has (observations, actions) = {self.shape}"
-            )
-        try:
-            self.actor.load_state_dict(state["actor"])
-            self.critic.load_state_dict(state["critic"])
-            self.critic_target.load_state_dict(state["critic_target"])
-            with torch.no_grad():
-                self.log_alpha.copy_(state["log_alpha"])
-            self.actor_optimizer.load_state_dict(state["actor_optimizer"])
-            self.critic_optimizer.load_state_dict(state["critic_optimizer"])
-            self.alpha_optimizer.load_state_dict(state["alpha_optimizer"])
-            self.updates = int(state["updates"])
-        except (KeyError, RuntimeError, ValueError) as err:
-            raise CheckpointError(f"checkpoint {path} does not fit this agent: {err}") from err
+        state = load_checkpoint(path, "SAC", list(self.shape))
+        restore_modules(path, state, **self._modules())
+        with torch.no_grad():
+            self.log_alpha.copy_(state["log_alpha"])
+        self.updates = int(state["updates"])

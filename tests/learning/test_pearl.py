@@ -99,3 +99,26 @@ def test_sac_200_baseline_smoke():
 
     config = MetaConfig(test_tasks=1, exploration_steps=40, batch_size=8, pearl=PEARLConfig(**SMALL))
     assert np.isfinite(sac_200(config, seed=0, updates_per_observation=1))
+
+
+def test_pearl_checkpoint_round_trip_and_mismatch(tmp_path):
+    from learning.rl.checkpoint import CheckpointError
+
+    agent = PEARL(2, 2, PEARLConfig(conditioning="rbf", **SMALL), seed=0)
+    context = torch.rand(2, 8, 7)
+    batch = {
+        "obs": torch.rand(2, 4, 2),
+        "action": torch.rand(2, 4, 2),
+        "reward": torch.rand(2, 4),
+        "next_obs": torch.rand(2, 4, 2),
+        "done": torch.zeros(2, 4),
+    }
+    agent.update(context, batch)
+    path = agent.save(tmp_path / "pearl.pt")
+    restored = PEARL(2, 2, PEARLConfig(conditioning="rbf", **SMALL), seed=5)
+    restored.load(path)
+    z = np.zeros(5, np.float32)
+    np.testing.assert_allclose(restored.act(np.ones(2), z, True), agent.act(np.ones(2), z, True))
+    np.testing.assert_allclose(restored.posterior(context[0].numpy())[0], agent.posterior(context[0].numpy())[0])
+    with pytest.raises(CheckpointError, match="PEARL/pearl"):
+        PEARL(2, 2, PEARLConfig(conditioning="pearl", **SMALL)).load(path)

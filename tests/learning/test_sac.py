@@ -91,7 +91,7 @@ def test_bad_checkpoints_are_clear_errors(tmp_path):
     with pytest.raises(CheckpointError, match="cannot read"):
         agent.load(corrupt)
     other = SAC(4, 2, SMALL, seed=0).save(tmp_path / "other.pt")
-    with pytest.raises(CheckpointError, match="shape"):
+    with pytest.raises(CheckpointError, match="this agent is"):
         agent.load(other)
     with pytest.raises(ValueError, match="polyak"):
         SACConfig(polyak=0.0).validate()
