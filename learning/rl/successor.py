@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import copy
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Literal
 
 import numpy as np
@@ -25,6 +26,7 @@ import torch
 from torch import nn
 
 from learning.envs.racer import RacerTask
+from learning.rl.checkpoint import load_checkpoint, restore_modules, save_checkpoint
 from learning.rl.networks import PerActionMLP, mlp
 from learning.rl.replay import ReplayBuffer
 
@@ -135,6 +137,44 @@ class TransferAgent:
             self.optimizer.step()
         if self.steps % self.config.target_update_steps == 0:
             self.target.load_state_dict(self.networks[-1].state_dict())
+
+    # --- checkpoints ------------------------------------------------------------------------
+    def save(self, path: Path | str) -> Path:
+        """Everything needed to continue exactly: networks of every task, target, optimiser, buffer, RNGs."""
+        buffer = self.buffer.state_dict()
+        state = {
+            "networks": [n.state_dict() for n in self.networks],
+            "target": self.target.state_dict(),
+            "optimizer": self.optimizer.state_dict(),
+            "task": {"centres": [list(c) for c in self.task.centres], "widths": [list(w) for w in self.task.widths]},
+            "buffer": {
+                "arrays": {k: torch.as_tensor(v) for k, v in buffer["arrays"].items()},
+                "next": buffer["next"],
+                "size": buffer["size"],
+            },
+            "steps": self.steps,
+            "numpy_rng": self.rng.bit_generator.state,
+            "torch_rng": torch.get_rng_state(),
+        }
+        return save_checkpoint(path, type(self).__name__, [self.state_size, self.actions, self.features], state)
+
+    def load(self, path: Path | str) -> None:
+        """Restore save(): the agent continues as if never interrupted."""
+        state = load_checkpoint(path, type(self).__name__, [self.state_size, self.actions, self.features])
+        task = RacerTask(tuple(map(tuple, state["task"]["centres"])), tuple(map(tuple, state["task"]["widths"])))
+        self.networks = []
+        for _ in state["networks"]:
+            self.start_task(task)
+        for network, weights in zip(self.networks, state["networks"]):
+            network.load_state_dict(weights)
+        restore_modules(path, state, target=self.target, optimizer=self.optimizer)
+        arrays = {k: v.numpy() for k, v in state["buffer"]["arrays"].items()}
+        self.buffer.load_state_dict(
+            {"arrays": arrays, "next": state["buffer"]["next"], "size": state["buffer"]["size"]}
+        )
+        self.steps = int(state["steps"])
+        self.rng.bit_generator.state = state["numpy_rng"]
+        torch.set_rng_state(state["torch_rng"])
 
 
 class QLAgent(TransferAgent):

@@ -143,3 +143,36 @@ def test_configs_round_trip_through_json_and_reject_unknown_fields(tmp_path):
     assert load_config(RacerTransferConfig, path) == config
     with pytest.raises(ValueError, match=r"config.agent: unknown field\(s\) \['hiden'\]"):
         from_dict(RacerTransferConfig, {"agent": {"hiden": [3]}})
+
+
+@pytest.mark.parametrize("algorithm", ["QL", "SFR-QL"])
+def test_checkpoint_resume_gives_the_uninterrupted_result(tmp_path, algorithm):
+    rng = np.random.default_rng(3)
+    transitions = [
+        (
+            rng.random(120).astype(np.float32),
+            int(rng.integers(3)),
+            float(rng.random()),
+            rng.random(120).astype(np.float32),
+            rng.random(3),
+        )
+        for _ in range(260)
+    ]
+
+    def run(agent, items):
+        for state, action, reward, next_state, phi in items:
+            agent.act(state)
+            agent.observe(state, action, reward, next_state, phi)
+
+    straight = make_agent(algorithm, 120, 3, 3, TransferConfig(), seed=4)
+    straight.start_task(TASK)
+    run(straight, transitions)
+    first = make_agent(algorithm, 120, 3, 3, TransferConfig(), seed=4)
+    first.start_task(TASK)
+    run(first, transitions[:150])
+    path = first.save(tmp_path / "agent.pt")
+    resumed = make_agent(algorithm, 120, 3, 3, TransferConfig(), seed=99)
+    resumed.load(path)
+    run(resumed, transitions[150:])
+    for a, b in zip(straight.networks[-1].parameters(), resumed.networks[-1].parameters()):
+        torch.testing.assert_close(a, b)
