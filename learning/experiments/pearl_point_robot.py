@@ -13,7 +13,6 @@ from __future__ import annotations
 import argparse
 import dataclasses
 import json
-import multiprocessing
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -24,6 +23,7 @@ from tqdm import tqdm
 from learning.envs.point_robot import EPISODE_STEPS, MAX_STEP, PointRobotEnv, sample_goal_angles
 from learning.experiments.configs import load_config
 from learning.experiments.plotting import new_axes, save_figure
+from learning.experiments.runner import run_jobs
 from learning.experiments.tensorboard import run_writer
 from learning.rl.pearl import PEARL, PEARLConfig
 from learning.rl.replay import ReplayBuffer
@@ -51,6 +51,7 @@ class MetaConfig:
     seeds: tuple[int, ...] = (0, 1)
     conditionings: tuple[str, ...] = CONDITIONINGS
     workers: int = 2
+    ray_address: str | None = None  # run the jobs on a Ray cluster ("local" starts one here) instead
     pearl: PEARLConfig = field(default_factory=PEARLConfig)
 
 
@@ -175,6 +176,7 @@ def main() -> None:
     parser.add_argument("--iterations", type=int)
     parser.add_argument("--seeds", help="comma-separated seeds")
     parser.add_argument("--workers", type=int)
+    parser.add_argument("--ray", default=None, metavar="ADDRESS", help='run on a Ray cluster ("local": start one)')
     parser.add_argument("--out", type=Path, default=Path("results/pearl_point_robot"))
     parser.add_argument("--sac-200-only", action="store_true", help="run only the SAC-200 baseline")
     args = parser.parse_args()
@@ -182,6 +184,7 @@ def main() -> None:
     overrides = {
         "iterations": args.iterations,
         "workers": args.workers,
+        "ray_address": args.ray,
         "seeds": tuple(int(s) for s in args.seeds.split(",")) if args.seeds else None,
     }
     config = dataclasses.replace(config, **{k: v for k, v in overrides.items() if v is not None})
@@ -199,8 +202,8 @@ def main() -> None:
     with atomic_output(args.out / "config.json") as tmp:
         tmp.write_text(json.dumps(dataclasses.asdict(config), indent=2))
     jobs = [(config, c, s, args.out) for c in config.conditionings for s in config.seeds]
-    with multiprocessing.get_context("spawn").Pool(config.workers) as pool:
-        results = list(tqdm(pool.imap(_job, jobs), total=len(jobs), desc="meta-training", unit="run"))
+    runs_done = run_jobs(_job, jobs, config.workers, config.ray_address)
+    results = list(tqdm(runs_done, total=len(jobs), desc="meta-training", unit="run"))
     runs = {c: {s: r for cc, s, r in results if cc == c} for c in config.conditionings}
     summary = {
         c: {

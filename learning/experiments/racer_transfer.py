@@ -13,8 +13,6 @@ from __future__ import annotations
 import argparse
 import dataclasses
 import json
-import multiprocessing
-from collections.abc import Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -25,6 +23,7 @@ from tqdm import tqdm
 from learning.envs.racer import EPISODE_STEPS, RacerEnv, RacerTask
 from learning.experiments.configs import load_config
 from learning.experiments.plotting import new_axes, save_figure
+from learning.experiments.runner import run_jobs
 from learning.experiments.tensorboard import run_writer
 from learning.rl.spaces import check_spaces
 from learning.rl.successor import ALGORITHMS, TransferConfig, make_agent
@@ -100,28 +99,6 @@ def _job(args: tuple[RacerTransferConfig, str, int, Path]) -> tuple[str, int, li
     return algorithm, run, run_agent(config, algorithm, run, out)
 
 
-def _run_jobs(config: RacerTransferConfig, jobs: list) -> Iterator[tuple[str, int, list[float]]]:
-    """Results of the jobs in any order: in this process, local worker processes, or on Ray.
-
-    Every job seeds itself from (seed, agent, run), so where it runs does not change its result.
-    """
-    if config.ray_address is not None:
-        import ray  # optional: pip install -e ".[cluster]"
-
-        ray.init(address=None if config.ray_address == "local" else config.ray_address, ignore_reinit_error=True)
-        remote = ray.remote(num_cpus=1)(_job)
-        pending = [remote.remote(job) for job in jobs]
-        while pending:
-            done, pending = ray.wait(pending, num_returns=1)
-            yield ray.get(done[0])
-        return
-    if config.workers == 1:
-        yield from map(_job, jobs)
-        return
-    with multiprocessing.get_context("spawn").Pool(config.workers) as pool:
-        yield from pool.imap_unordered(_job, jobs)
-
-
 def summarise(config: RacerTransferConfig, returns: dict[str, np.ndarray]) -> dict:
     """Mean +- standard error over runs of the average return per episode, per task and overall; t-tests."""
     from scipy import stats
@@ -171,7 +148,9 @@ def run_experiment(config: RacerTransferConfig, out: Path) -> dict:
         tmp.write_text(json.dumps(dataclasses.asdict(config), indent=2))
     jobs = [(config, name, run, out) for run in range(config.runs) for name in config.agents]
     results: dict[str, dict[int, list[float]]] = {name: {} for name in config.agents}
-    for name, run, returns in tqdm(_run_jobs(config, jobs), total=len(jobs), desc="racer jobs", unit="job"):
+    for name, run, returns in tqdm(
+        run_jobs(_job, jobs, config.workers, config.ray_address), total=len(jobs), desc="racer jobs", unit="job"
+    ):
         results[name][run] = returns
     arrays = {name: np.array([runs[r] for r in sorted(runs)]) for name, runs in results.items()}
     with atomic_output(out / "returns.json") as tmp:

@@ -23,6 +23,7 @@ from tqdm import tqdm
 
 from learning.experiments.configs import load_config
 from learning.experiments.plotting import new_axes, save_figure
+from learning.experiments.runner import run_jobs
 from learning.experiments.tensorboard import run_writer
 from learning.rl.replay import ReplayBuffer
 from learning.rl.sac import SAC, SACConfig
@@ -80,7 +81,7 @@ def train_ours(config: PendulumConfig, seed: int, out: Path | None = None) -> di
             t = time.perf_counter()
             agent.update(buffer.sample(config.sac.batch_size, rng))
             update_time += time.perf_counter() - t
-        if step % config.eval_every == 0:
+        if step % config.eval_every == 0 or step == config.steps:
             curve.append((step, evaluate(lambda o: 2.0 * agent.act(o, deterministic=True), seed, config.eval_episodes)))
             if writer is not None:
                 writer.add_scalar("evaluation_return", curve[-1][1], step)
@@ -107,7 +108,7 @@ def train_sb3(config: PendulumConfig, seed: int) -> dict | None:
 
     class Evaluate(BaseCallback):
         def _on_step(self) -> bool:
-            if self.num_timesteps % config.eval_every == 0:
+            if self.num_timesteps % config.eval_every == 0 or self.num_timesteps == config.steps:
                 policy = lambda o: model.predict(o, deterministic=True)[0]  # noqa: E731
                 curve.append((self.num_timesteps, evaluate(policy, seed, config.eval_episodes)))
             return True
@@ -136,12 +137,23 @@ def train_sb3(config: PendulumConfig, seed: int) -> dict | None:
     return {"curve": curve, "final_return": curve[-1][1], "wall_s": wall}
 
 
+def _ours_job(args: tuple[PendulumConfig, int, Path]) -> tuple[int, dict]:
+    config, seed, out = args
+    return seed, train_ours(config, seed, out)
+
+
+def _sb3_job(args: tuple[PendulumConfig, int, Path]) -> tuple[int, dict | None]:
+    config, seed, _ = args
+    return seed, train_sb3(config, seed)
+
+
 def main() -> None:
     """Command line: train both, write results."""
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--config", type=Path, default=None, help="JSON config file (flags override it)")
     parser.add_argument("--steps", type=int)
     parser.add_argument("--seeds", help="comma-separated seeds")
+    parser.add_argument("--workers", type=int, default=1, help="seeds in parallel processes")
     parser.add_argument("--out", type=Path, default=Path("results/sac_pendulum"))
     args = parser.parse_args()
     config = load_config(PendulumConfig, args.config) if args.config else PendulumConfig()
@@ -152,8 +164,9 @@ def main() -> None:
     args.out.mkdir(parents=True, exist_ok=True)
     with atomic_output(args.out / "config.json") as tmp:
         tmp.write_text(json.dumps(dataclasses.asdict(config), indent=2))
-    results = {"ours": {s: train_ours(config, s, args.out) for s in config.seeds}}
-    sb3 = {s: train_sb3(config, s) for s in config.seeds}
+    jobs = [(config, s, args.out) for s in config.seeds]
+    results = {"ours": dict(run_jobs(_ours_job, jobs, args.workers))}
+    sb3 = dict(run_jobs(_sb3_job, jobs, args.workers))
     if all(v is not None for v in sb3.values()):
         results["sb3"] = sb3
     summary = {
