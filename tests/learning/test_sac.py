@@ -95,3 +95,25 @@ def test_bad_checkpoints_are_clear_errors(tmp_path):
         agent.load(other)
     with pytest.raises(ValueError, match="polyak"):
         SACConfig(polyak=0.0).validate()
+
+
+def test_pendulum_experiment_smoke_in_a_subprocess(tmp_path):
+    import json
+    import subprocess
+    import sys
+
+    command = [
+        sys.executable,
+        "-m",
+        "learning.experiments.sac_pendulum",
+        "--steps",
+        "1050",
+        "--seeds",
+        "0",
+        "--out",
+        str(tmp_path),
+    ]
+    subprocess.run(command, check=True, capture_output=True, timeout=300)
+    results = json.loads((tmp_path / "results.json").read_text())
+    assert len(results["summary"]["ours"]["final_returns"]) == 1
+    assert (tmp_path / "curves.png").exists() and (tmp_path / "config.json").exists()
