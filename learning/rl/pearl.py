@@ -14,16 +14,21 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
-from pathlib import Path
 from typing import Literal
 
 import numpy as np
 import torch
 from torch import nn
 
-from learning.rl.checkpoint import load_checkpoint, restore_modules, save_checkpoint
 from learning.rl.networks import mlp
-from learning.rl.sac import SquashedGaussianActor, TwinCritic, policy_improvement_step, soft_update
+from learning.rl.sac import (
+    SquashedGaussianActor,
+    TwinCritic,
+    load_soft_actor_critic,
+    policy_improvement_step,
+    save_soft_actor_critic,
+    soft_update,
+)
 
 Conditioning = Literal["pearl", "rbf", "matched"]
 
@@ -119,6 +124,7 @@ class PEARL:
         self.alpha_optimizer = torch.optim.Adam([self.log_alpha], lr=c.learning_rate)
         self.latent = c.latent
         self._shape = [observations, actions, c.latent, c.rbf_units]
+        self.updates = 0
 
     def prior_sample(self, rng: np.random.Generator) -> np.ndarray:
         """z ~ N(0, I), (d,)."""
@@ -165,6 +171,7 @@ class PEARL:
 
         actor_loss = policy_improvement_step(self, torch.cat([obs, task.detach()], -1))
         soft_update(list(self.critic_target.parameters()), list(self.critic.parameters()), c.polyak)
+        self.updates += 1
         return {"critic_loss": critic_loss.item(), "actor_loss": actor_loss, "kl": kl.item()}
 
     def _modules(self) -> dict:
@@ -179,15 +186,8 @@ class PEARL:
             "alpha_optimizer": self.alpha_optimizer,
         }
 
-    def save(self, path: Path | str) -> Path:
-        """Write a checkpoint atomically (all networks, optimisers and the temperature)."""
-        state = {name: m.state_dict() for name, m in self._modules().items()}
-        state["log_alpha"] = self.log_alpha.detach().clone()
-        return save_checkpoint(path, f"PEARL/{self.config.conditioning}", self._shape, state)
+    def _identity(self) -> tuple[str, list[int]]:
+        return f"PEARL/{self.config.conditioning}", self._shape
 
-    def load(self, path: Path | str) -> None:
-        """Restore a checkpoint; a missing, corrupt or mismatched one raises CheckpointError."""
-        state = load_checkpoint(path, f"PEARL/{self.config.conditioning}", self._shape)
-        restore_modules(path, state, **self._modules())
-        with torch.no_grad():
-            self.log_alpha.copy_(state["log_alpha"])
+    save = save_soft_actor_critic
+    load = load_soft_actor_critic

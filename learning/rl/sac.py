@@ -103,6 +103,22 @@ def soft_update(target: list[torch.Tensor], source: list[torch.Tensor], polyak: 
         torch._foreach_lerp_(target, source, polyak)
 
 
+def save_soft_actor_critic(agent, path: Path | str) -> Path:
+    """Checkpoint an agent with `_modules()`, `_identity()`, `log_alpha` and `updates`, atomically."""
+    state = {name: m.state_dict() for name, m in agent._modules().items()}
+    state.update(log_alpha=agent.log_alpha.detach().clone(), updates=agent.updates)
+    return save_checkpoint(path, *agent._identity(), state)
+
+
+def load_soft_actor_critic(agent, path: Path | str) -> None:
+    """Restore save_soft_actor_critic(); a missing, corrupt or mismatched checkpoint raises CheckpointError."""
+    state = load_checkpoint(path, *agent._identity())
+    restore_modules(path, state, **agent._modules())
+    with torch.no_grad():
+        agent.log_alpha.copy_(state["log_alpha"])
+    agent.updates = int(state["updates"])
+
+
 class SAC:
     """The agent: act(), update(batch), save()/load()."""
 
@@ -170,16 +186,8 @@ class SAC:
             "alpha_optimizer": self.alpha_optimizer,
         }
 
-    def save(self, path: Path | str) -> Path:
-        """Write a checkpoint atomically: networks, optimisers, temperature, update count."""
-        state = {name: m.state_dict() for name, m in self._modules().items()}
-        state.update(log_alpha=self.log_alpha.detach().clone(), updates=self.updates)
-        return save_checkpoint(path, "SAC", list(self.shape), state)
+    def _identity(self) -> tuple[str, list[int]]:
+        return "SAC", list(self.shape)
 
-    def load(self, path: Path | str) -> None:
-        """Restore a checkpoint; a missing, corrupt or mismatched one raises CheckpointError."""
-        state = load_checkpoint(path, "SAC", list(self.shape))
-        restore_modules(path, state, **self._modules())
-        with torch.no_grad():
-            self.log_alpha.copy_(state["log_alpha"])
-        self.updates = int(state["updates"])
+    save = save_soft_actor_critic
+    load = load_soft_actor_critic
