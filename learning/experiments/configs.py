@@ -33,6 +33,12 @@ def from_dict(cls: type[T], data: dict[str, Any], where: str = "config") -> T:
     return cls(**values)
 
 
+def resolve_config(cls: type[T], path: Path | str | None, overrides: dict[str, Any]) -> T:
+    """The config of a JSON file (or the defaults), with every override that is not None applied."""
+    config = load_config(cls, path) if path else cls()
+    return dataclasses.replace(config, **{k: v for k, v in overrides.items() if v is not None})  # type: ignore[type-var]
+
+
 def load_config(cls: type[T], path: Path | str) -> T:
     """Read a JSON file (as written next to every run's results) into the dataclass `cls`."""
     path = Path(path)

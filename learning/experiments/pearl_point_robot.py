@@ -21,7 +21,7 @@ import torch
 from tqdm import tqdm
 
 from learning.envs.point_robot import EPISODE_STEPS, MAX_STEP, PointRobotEnv, sample_goal_angles
-from learning.experiments.configs import load_config
+from learning.experiments.configs import resolve_config
 from learning.experiments.plotting import new_axes, save_figure
 from learning.experiments.runner import run_jobs
 from learning.experiments.tensorboard import run_writer
@@ -180,14 +180,13 @@ def main() -> None:
     parser.add_argument("--out", type=Path, default=Path("results/pearl_point_robot"))
     parser.add_argument("--sac-200-only", action="store_true", help="run only the SAC-200 baseline")
     args = parser.parse_args()
-    config = load_config(MetaConfig, args.config) if args.config else MetaConfig()
     overrides = {
         "iterations": args.iterations,
         "workers": args.workers,
         "ray_address": args.ray,
         "seeds": tuple(int(s) for s in args.seeds.split(",")) if args.seeds else None,
     }
-    config = dataclasses.replace(config, **{k: v for k, v in overrides.items() if v is not None})
+    config = resolve_config(MetaConfig, args.config, overrides)
     seeds = ",".join(str(s) for s in config.seeds)
     if args.sac_200_only:
         baseline = {

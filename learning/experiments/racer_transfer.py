@@ -21,7 +21,7 @@ import torch
 from tqdm import tqdm
 
 from learning.envs.racer import EPISODE_STEPS, RacerEnv, RacerTask
-from learning.experiments.configs import load_config
+from learning.experiments.configs import resolve_config
 from learning.experiments.plotting import new_axes, save_figure
 from learning.experiments.runner import run_jobs
 from learning.experiments.tensorboard import run_writer
@@ -179,7 +179,6 @@ def main() -> None:
     parser.add_argument("--ray", default=None, metavar="ADDRESS", help='run on a Ray cluster ("local": start one)')
     parser.add_argument("--out", type=Path, default=Path("results/racer_transfer"))
     args = parser.parse_args()
-    config = load_config(RacerTransferConfig, args.config) if args.config else RacerTransferConfig()
     overrides = {
         "tasks": args.tasks,
         "steps_per_task": args.steps_per_task,
@@ -189,7 +188,7 @@ def main() -> None:
         "ray_address": args.ray,
         "agents": tuple(a.strip() for a in args.agents.split(",")) if args.agents else None,
     }
-    config = dataclasses.replace(config, **{k: v for k, v in overrides.items() if v is not None})
+    config = resolve_config(RacerTransferConfig, args.config, overrides)
     summary = run_experiment(config, args.out)
     for name, s in summary["agents"].items():
         print(f"{name:7s} mean return per episode {s['mean_return']:.1f} ± {s['standard_error']:.1f}")

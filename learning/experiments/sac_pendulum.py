@@ -21,7 +21,7 @@ import numpy as np
 import torch
 from tqdm import tqdm
 
-from learning.experiments.configs import load_config
+from learning.experiments.configs import resolve_config
 from learning.experiments.plotting import new_axes, save_figure
 from learning.experiments.runner import run_jobs
 from learning.experiments.tensorboard import run_writer
@@ -156,11 +156,8 @@ def main() -> None:
     parser.add_argument("--workers", type=int, default=1, help="seeds in parallel processes")
     parser.add_argument("--out", type=Path, default=Path("results/sac_pendulum"))
     args = parser.parse_args()
-    config = load_config(PendulumConfig, args.config) if args.config else PendulumConfig()
-    if args.steps is not None:
-        config = dataclasses.replace(config, steps=args.steps)
-    if args.seeds:
-        config = dataclasses.replace(config, seeds=tuple(int(s) for s in args.seeds.split(",")))
+    seeds = tuple(int(s) for s in args.seeds.split(",")) if args.seeds else None
+    config = resolve_config(PendulumConfig, args.config, {"steps": args.steps, "seeds": seeds})
     args.out.mkdir(parents=True, exist_ok=True)
     with atomic_output(args.out / "config.json") as tmp:
         tmp.write_text(json.dumps(dataclasses.asdict(config), indent=2))
