@@ -27,6 +27,7 @@ bench: $(STAMP)
 	$(PY) -m benchmarks.gesture_retarget
 	$(PY) -m benchmarks.world
 	$(PY) -m benchmarks.learning
+	$(PY) -m benchmarks.social_envs
 
 clean:
 	rm -rf $(VENV) build *.egg-info

@@ -79,9 +79,10 @@ class DiffDriveController:
         goal = self._command if self._command_age_s <= CMD_VEL_TIMEOUT_S else Twist(0.0, 0.0)
         dv = BASE_LINEAR_ACCELERATION_MAX_M_S2 * self.dt_s
         dw = BASE_ANGULAR_ACCELERATION_MAX_RAD_S2 * self.dt_s
+        v, w = self.current
         self.current = Twist(
-            float(np.clip(goal.linear_m_s, self.current.linear_m_s - dv, self.current.linear_m_s + dv)),
-            float(np.clip(goal.angular_rad_s, self.current.angular_rad_s - dw, self.current.angular_rad_s + dw)),
+            min(max(goal.linear_m_s, v - dv), v + dv),
+            min(max(goal.angular_rad_s, w - dw), w + dw),
         )
         return twist_to_wheels(self.current)
 

@@ -1,4 +1,4 @@
-"""The `ari-twin` command line: info, play-motion, export-urdf, retarget, check-limits, render, demo."""
+"""The `ari-twin` command line: info, play-motion, export-urdf, retarget, check-limits, render, run-policy, demo."""
 
 from __future__ import annotations
 
@@ -176,6 +176,16 @@ def build_parser() -> argparse.ArgumentParser:
     world.add_argument("--people", type=int, default=5)
     world.add_argument("--seed", type=int, default=0)
     world.add_argument("--quality", choices=("fast", "full"), default="fast")
+    policy = commands.add_parser(
+        "run-policy", help="a trained PEARL policy drives ARI in the physics twin (gaze or social-nav), as a video"
+    )
+    policy.add_argument("checkpoint", type=Path, help="a policy_*.pt written by learning.experiments.meta_social")
+    policy.add_argument("--env", required=True, choices=("gaze", "social-nav"))
+    policy.add_argument(
+        "--task", default=None, help="convex:w1,w2,... | convex-seed:N | mlp-seed:N | task JSON (default: seed 0)"
+    )
+    policy.add_argument("--seed", type=int, default=0)
+    policy.add_argument("--video", type=Path, required=True, help="output .mp4")
     demo = commands.add_parser("demo", help="a video of ARI performing PAL's motions")
     demo.add_argument("--out", type=Path, default=Path("ari_demo.mp4"))
     _video_arguments(demo)
@@ -195,6 +205,13 @@ def main(argv: Sequence[str] | None = None) -> int:
             return _retarget(args)
         elif args.command == "check-limits":
             return _check_limits(args)
+        elif args.command == "run-policy":
+            from learning.policy_video import PolicyRun, run_policy
+
+            run = PolicyRun(checkpoint=args.checkpoint, env=args.env, task=args.task, seed=args.seed)
+            path, summary = run_policy(run, args.video)
+            print(json.dumps(summary, indent=2))
+            print(f"wrote {path}")
         elif args.command == "render":
             config = WorldConfig(scenario=args.scenario, num_people=args.people, seed=args.seed)
             request = RenderRequest(

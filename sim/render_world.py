@@ -98,7 +98,7 @@ def _draw_truth(image: np.ndarray, truths: list[PersonTruth]) -> np.ndarray:
     return image
 
 
-def _sound_panel(sound: SoundMap, config: SoundMapConfig, width: int, height: int) -> np.ndarray:
+def sound_panel(sound: SoundMap, config: SoundMapConfig, width: int, height: int) -> np.ndarray:
     """The heatmap, azimuth left to right as seen from ARI (left of ARI on the left), elevation up."""
     heat = (np.flipud(sound.heatmap.T)[:, ::-1] * 255).astype(np.uint8)
     image = cv2.applyColorMap(cv2.resize(heat, (width, height), interpolation=cv2.INTER_NEAREST), cv2.COLORMAP_INFERNO)
@@ -159,7 +159,7 @@ def render_world(request: RenderRequest, out: Path) -> Path:
         if external is not None:
             panels.append(external.render(data, "overview"))
         if request.annotate:
-            panels.append(_sound_panel(sound, sound_config, 448, PANEL_HEIGHT))
+            panels.append(sound_panel(sound, sound_config, 448, PANEL_HEIGHT))
         return np.hstack(panels)
 
     try:

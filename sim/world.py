@@ -16,8 +16,8 @@ from dm_control import mjcf
 
 from models import ARI_XML
 from sim.errors import ConfigError
-from sim.people.avatar import SEGMENTS, CrowdPose, PersonLook, add_avatar, matrices_to_quats, pose_segments, sample_look
-from sim.people.crowd import Crowd, Rectangle
+from sim.people.avatar import SEGMENTS, PersonLook, add_avatar, matrices_to_quats, pose_segments, sample_look
+from sim.people.crowd import Crowd, CrowdParameters, Rectangle
 from sim.simulation import Simulation, control_substeps
 
 Scenario = Literal["reception", "waiting_room", "corridor"]
@@ -64,6 +64,7 @@ class WorldConfig:
     people_dt_s: float = 0.04  # people move (25 Hz) every this long, a whole number of control periods
     seed: int = 0
     furniture: tuple[FurniturePiece, ...] | None = field(default=None)
+    behaviour: CrowdParameters | None = None  # None: the crowd's defaults
 
     def resolved(self) -> WorldConfig:
         """The configuration with the scenario's values filled in, validated."""
@@ -89,6 +90,7 @@ class WorldConfig:
             people_dt_s=self.people_dt_s,
             seed=self.seed,
             furniture=tuple(furniture),
+            behaviour=self.behaviour,
         )
         capacity = _free_area(resolved) / (np.pi * 0.6**2)  # a person needs a 0.6 m circle to move in
         if self.num_people > capacity:
@@ -269,13 +271,41 @@ def _look_at_xyaxes(eye: tuple[float, ...], target: tuple[float, ...]) -> list[f
     return [*right.round(6), *up.round(6)]
 
 
+def sample_people_looks(config: WorldConfig) -> list[PersonLook]:
+    """The looks of a world's people, drawn from its seed (the same in every fidelity of the world)."""
+    rng = np.random.default_rng(config.seed)
+    return [sample_look(rng) for _ in range(config.num_people)]
+
+
+def footprint_at(base_pose: tuple[float, float, float]) -> Rectangle:
+    """ARI's footprint on the floor at a planar pose (x [m], y [m], yaw [rad])."""
+    x, y, yaw = base_pose
+    c, s = np.cos(yaw), np.sin(yaw)
+    cx, cy = ROBOT_FOOTPRINT_CENTRE_M
+    return Rectangle((x + c * cx - s * cy, y + s * cx + c * cy), ROBOT_FOOTPRINT_HALF_M, yaw)
+
+
+def make_crowd(
+    config: WorldConfig, heights_m: np.ndarray, robot_pose: tuple[float, float, float], seed: int | None
+) -> Crowd:
+    """The people of a resolved world config, placed from `seed`, clear of its furniture and of ARI."""
+    return Crowd(
+        config.room_size_m,  # type: ignore[arg-type]
+        [p.footprint for p in config.furniture or ()],
+        heights_m,
+        np.random.default_rng(seed),
+        groups=config.groups,
+        robot=footprint_at(robot_pose),
+        behaviour=config.behaviour,
+    )
+
+
 class World:
     """A composed world, stepped with ARI: people move before each control period (every people_dt_s)."""
 
     def __init__(self, config: WorldConfig) -> None:
         self.config = config.resolved()
-        rng = np.random.default_rng(self.config.seed)
-        self.looks = [sample_look(rng) for _ in range(self.config.num_people)]
+        self.looks = sample_people_looks(self.config)
         self._heights = np.array([look.height_m for look in self.looks])
         self._builds = np.array([look.build for look in self.looks])
         arena = build_world_mjcf(self.config, self.looks)
@@ -304,24 +334,13 @@ class World:
         """ARI home at its start pose; people at new random places, goals and groups drawn from `seed`."""
         self.sim.reset()
         self._periods = 0
-        rng = np.random.default_rng(seed)
-        self.crowd = Crowd(
-            self.config.room_size_m,  # type: ignore[arg-type]
-            [p.footprint for p in self.config.furniture or ()],
-            self._heights,
-            rng,
-            groups=self.config.groups,
-            robot=self.robot_footprint(),
-        )
+        self.crowd = make_crowd(self.config, self._heights, self.sim.index.base_pose(self.data), seed)
         self.place_people()
         mujoco.mj_forward(self.model, self.data)
 
     def robot_footprint(self) -> Rectangle:
         """ARI's footprint on the floor now."""
-        x, y, yaw = self.sim.index.base_pose(self.data)
-        c, s = np.cos(yaw), np.sin(yaw)
-        cx, cy = ROBOT_FOOTPRINT_CENTRE_M
-        return Rectangle((x + c * cx - s * cy, y + s * cx + c * cy), ROBOT_FOOTPRINT_HALF_M, yaw)
+        return footprint_at(self.sim.index.base_pose(self.data))
 
     def _before_control_period(self) -> None:
         if self._periods % self._people_every == 0:
@@ -332,20 +351,8 @@ class World:
 
     def place_people(self) -> None:
         """Write every avatar segment's pose into the mocap bodies."""
-        crowd = self.crowd
         if not self.looks:
             return
-        state = CrowdPose(
-            x=crowd.position[:, 0],
-            y=crowd.position[:, 1],
-            heading=crowd.heading,
-            speed=np.linalg.norm(crowd.velocity, axis=1),
-            gait_phase=crowd.gait_phase,
-            speaking=crowd.speaking,
-            head_yaw=crowd.head_yaw,
-            gesture_phase=crowd.gesture_phase,
-            time_s=crowd.time_s,
-        )
-        positions, rotations = pose_segments(self._heights, self._builds, state)
+        positions, rotations = pose_segments(self._heights, self._builds, self.crowd.pose())
         self.data.mocap_pos[self.mocap.ravel()] = positions.reshape(-1, 3)
         self.data.mocap_quat[self.mocap.ravel()] = matrices_to_quats(rotations).reshape(-1, 4)

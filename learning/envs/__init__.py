@@ -4,3 +4,16 @@ from gymnasium.envs.registration import register
 
 register(id="Racer-v0", entry_point="learning.envs.racer:RacerEnv", max_episode_steps=200)
 register(id="PointRobotHalfCircle-v0", entry_point="learning.envs.point_robot:PointRobotEnv", max_episode_steps=20)
+ARI_ENVS = {"gaze": "learning.envs.gaze:AriGazeEnv", "social-nav": "learning.envs.social_nav:AriSocialNavEnv"}
+register(id="AriGaze-v0", entry_point=ARI_ENVS["gaze"], max_episode_steps=200)
+register(id="AriSocialNav-v0", entry_point=ARI_ENVS["social-nav"], max_episode_steps=200)
+
+
+def make_ari_env(name: str, **options):
+    """The unwrapped ARI environment `name` ("gaze" or "social-nav"); options override its config fields."""
+    import importlib
+
+    if name not in ARI_ENVS:
+        raise ValueError(f"unknown environment '{name}'; valid: {', '.join(ARI_ENVS)}")
+    module, cls = ARI_ENVS[name].split(":")
+    return getattr(importlib.import_module(module), cls)(**options)

@@ -1,7 +1,7 @@
 """Validate PEARL, RBF-PEARL and the parameter-matched PEARL on the point robot's half-circle goals.
 
 Run: `python -m learning.experiments.pearl_point_robot [--iterations 40 --seeds 0,1 --out results/pearl_point_robot]`.
-Meta-training: each iteration collects, for 5 training tasks, one episode with z from the prior and one
+Meta-training and meta-test as in `learning.experiments.meta_rl`: each iteration collects, for 5 training tasks,
 with z from the posterior of that task's recent transitions, then takes 50 gradient steps on
 meta-batches of 10 tasks (64 context transitions, 64 RL transitions each). Meta-test on held-out goals, as D6.5
 describes: explore 200 steps with z drawn from the prior, take z as the mean of the posterior means of
@@ -13,155 +13,41 @@ from __future__ import annotations
 import argparse
 import dataclasses
 import json
-from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
-import torch
 from tqdm import tqdm
 
-from learning.envs.point_robot import EPISODE_STEPS, MAX_STEP, PointRobotEnv, sample_goal_angles
+from learning.envs.point_robot import PointRobotEnv, sample_goal_angles
+from learning.experiments import meta_rl
 from learning.experiments.configs import resolve_config
+from learning.experiments.meta_rl import MetaConfig
 from learning.experiments.plotting import new_axes, save_figure
 from learning.experiments.runner import run_jobs
 from learning.experiments.tensorboard import run_writer
-from learning.rl.pearl import PEARL, PEARLConfig
-from learning.rl.replay import ReplayBuffer
-from learning.rl.sac import SAC, SACConfig
-from learning.rl.spaces import check_spaces
 from sim.atomic import atomic_output
 
-CONDITIONINGS = ("pearl", "rbf", "matched")
 
-
-@dataclass(frozen=True, kw_only=True)
-class MetaConfig:
-    """The meta-training and meta-test budget."""
-
-    iterations: int = 40
-    gradient_steps: int = 50
-    train_tasks: int = 40
-    test_tasks: int = 10
-    tasks_per_iteration: int = 5
-    meta_batch: int = 10
-    context_size: int = 64
-    batch_size: int = 64
-    exploration_steps: int = 200  # meta-test exploration with z from the prior
-    latent: int = 5
-    seeds: tuple[int, ...] = (0, 1)
-    conditionings: tuple[str, ...] = CONDITIONINGS
-    workers: int = 2
-    ray_address: str | None = None  # run the jobs on a Ray cluster ("local" starts one here) instead
-    pearl: PEARLConfig = field(default_factory=PEARLConfig)
-
-
-def _transition(obs, action, reward, next_obs) -> np.ndarray:
-    return np.concatenate([obs, action, [reward], next_obs]).astype(np.float32)
-
-
-def rollout(agent: PEARL, env: PointRobotEnv, z: np.ndarray, deterministic: bool = False) -> list[tuple]:
-    """One episode with a fixed z: list of (obs, action in [-1, 1], reward, next_obs, done)."""
-    obs, _ = env.reset()
-    steps = []
-    for _ in range(EPISODE_STEPS):
-        action = agent.act(obs, z, deterministic)
-        next_obs, reward, _, truncated, _ = env.step(MAX_STEP * action)
-        steps.append((obs, action, reward, next_obs, 0.0))
-        obs = next_obs
-        if truncated:
-            break
-    return steps
-
-
-def meta_test(agent: PEARL, angles: np.ndarray, config: MetaConfig, rng: np.random.Generator) -> dict[str, float]:
-    """Mean final-step return over test tasks: adapted (posterior) and from the prior."""
-    env = PointRobotEnv()
-    adapted, prior = [], []
-    for angle in angles:
-        env.set_task(float(angle))
-        context = []
-        while len(context) < config.exploration_steps:
-            for obs, action, reward, next_obs, _ in rollout(agent, env, agent.prior_sample(rng)):
-                context.append(_transition(obs, action, reward, next_obs))
-        mean, _ = agent.posterior(np.array(context[: config.exploration_steps]))
-        adapted.append(sum(step[2] for step in rollout(agent, env, mean, deterministic=True)))
-        prior.append(sum(step[2] for step in rollout(agent, env, agent.prior_sample(rng), deterministic=True)))
-    return {"adapted_return": float(np.mean(adapted)), "prior_return": float(np.mean(prior))}
+def _tasks(config: MetaConfig) -> tuple[list[float], list[float]]:
+    """Training and test goal angles, fixed by their own seeds."""
+    train = sample_goal_angles(np.random.default_rng(1000), config.train_tasks)
+    test = sample_goal_angles(np.random.default_rng(2000), config.test_tasks)
+    return [float(a) for a in train], [float(a) for a in test]
 
 
 def meta_train(config: MetaConfig, conditioning: str, seed: int, out: Path | None = None) -> dict:
-    """Meta-train one agent; returns its meta-test curve and final meta-test (TensorBoard under out)."""
-    torch.set_num_threads(1)
+    """Meta-train one agent on the point robot; its meta-test curve and final meta-test (TensorBoard under out)."""
     writer = run_writer(out, f"{conditioning}_seed{seed}") if out is not None else None
-    rng = np.random.default_rng(seed)
-    train_angles = sample_goal_angles(np.random.default_rng(1000), config.train_tasks)
-    test_angles = sample_goal_angles(np.random.default_rng(2000), config.test_tasks)
-    pearl_config = dataclasses.replace(config.pearl, conditioning=conditioning, latent=config.latent)  # type: ignore[arg-type]
-    agent = PEARL(2, 2, pearl_config, seed=seed)
-    env = PointRobotEnv()
-    check_spaces("PEARL", env.observation_space, env.action_space)
-    shapes = {"obs": (2,), "action": (2,), "reward": (), "next_obs": (2,), "done": ()}
-    buffers = [ReplayBuffer(10_000, shapes) for _ in train_angles]
-    contexts = [ReplayBuffer(400, {"transition": (7,)}) for _ in train_angles]  # recent data, for the encoder
-    curve = []
-    for iteration in tqdm(range(config.iterations), desc=f"{conditioning} seed {seed}", leave=False):
-        for task in rng.choice(len(train_angles), config.tasks_per_iteration, replace=False):
-            env.set_task(float(train_angles[task]))
-            z_posterior = agent.prior_sample(rng)
-            if contexts[task].size:
-                mean, variance = agent.posterior(contexts[task].sample(config.context_size, rng)["transition"])
-                z_posterior = (mean + np.sqrt(variance) * rng.standard_normal(config.latent)).astype(np.float32)
-            for z in (agent.prior_sample(rng), z_posterior):
-                for obs, action, reward, next_obs, done in rollout(agent, env, z):
-                    buffers[task].add(obs=obs, action=action, reward=reward, next_obs=next_obs, done=done)
-                    contexts[task].add(transition=_transition(obs, action, reward, next_obs))
-        ready = [t for t in range(len(train_angles)) if buffers[t].size >= EPISODE_STEPS]
-        for _ in range(config.gradient_steps):
-            tasks = rng.choice(ready, min(config.meta_batch, len(ready)), replace=False)
-            context = torch.as_tensor(
-                np.stack([contexts[t].sample(config.context_size, rng)["transition"] for t in tasks])
-            )
-            samples = [buffers[t].sample(config.batch_size, rng) for t in tasks]
-            batch = {k: torch.as_tensor(np.stack([s[k] for s in samples])) for k in shapes}
-            agent.update(context, batch)
-        if (iteration + 1) % 10 == 0 or iteration + 1 == config.iterations:
-            curve.append((iteration + 1, meta_test(agent, test_angles, config, np.random.default_rng(seed + 7))))
-            if writer is not None:
-                for key, value in curve[-1][1].items():
-                    writer.add_scalar(f"meta_test/{key}", value, iteration + 1)
+    train, test = _tasks(config)
+    result = meta_rl.meta_train(config, PointRobotEnv(), train, test, conditioning, seed, writer)
     if writer is not None:
         writer.close()
-    return {"curve": curve, "final": curve[-1][1]}
+    return {"curve": [(iteration, metrics) for iteration, _, metrics in result["curve"]], "final": result["final"]}
 
 
-def sac_200(config: MetaConfig, seed: int, updates_per_observation: int = 10) -> float:
-    """D6.5's SAC-200 baseline: per test task a fresh SAC trained only on 200 exploration steps
-    (random actions), with many gradient steps per observation; mean return of one episode per task."""
-    torch.set_num_threads(1)
-    rng = np.random.default_rng(seed)
-    env = PointRobotEnv()
-    returns = []
-    for angle in sample_goal_angles(np.random.default_rng(2000), config.test_tasks):
-        env.set_task(float(angle))
-        agent = SAC(2, 2, SACConfig(hidden=config.pearl.hidden, batch_size=config.batch_size), seed=seed)
-        buffer = ReplayBuffer(
-            config.exploration_steps, {"obs": (2,), "action": (2,), "reward": (), "next_obs": (2,), "done": ()}
-        )
-        obs, _ = env.reset()
-        for _ in range(config.exploration_steps):
-            action = rng.uniform(-1, 1, 2)
-            next_obs, reward, _, truncated, _ = env.step(MAX_STEP * action)
-            buffer.add(obs=obs, action=action, reward=config.pearl.reward_scale * reward, next_obs=next_obs, done=0.0)
-            obs = env.reset()[0] if truncated else next_obs
-        for _ in range(config.exploration_steps * updates_per_observation):
-            agent.update(buffer.sample(config.batch_size, rng))
-        obs, _ = env.reset()
-        total = 0.0
-        for _ in range(EPISODE_STEPS):
-            obs, reward, _, _, _ = env.step(MAX_STEP * agent.act(obs, deterministic=True))
-            total += reward
-        returns.append(total)
-    return float(np.mean(returns))
+def sac_200(config: MetaConfig, seed: int) -> float:
+    """D6.5's SAC-200 baseline on the test goals: mean return of one episode per task."""
+    return float(np.mean(meta_rl.sac_200(config, PointRobotEnv(), _tasks(config)[1], seed)))
 
 
 def _job(args: tuple[MetaConfig, str, int, Path]) -> tuple[str, int, dict]:

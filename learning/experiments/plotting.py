@@ -12,9 +12,9 @@ import matplotlib.pyplot as plt
 from sim.atomic import atomic_output
 
 
-def new_axes(width_in: float = 7.0, height_in: float = 4.0) -> tuple[plt.Figure, plt.Axes]:
-    """A figure of the given size [inches] with one set of axes."""
-    return plt.subplots(figsize=(width_in, height_in))
+def new_axes(width_in: float = 7.0, height_in: float = 4.0, columns: int = 1) -> tuple[plt.Figure, plt.Axes]:
+    """A figure of the given size [inches] with one set of axes, or an array of `columns` side by side."""
+    return plt.subplots(1, columns, figsize=(width_in, height_in))
 
 
 def save_figure(fig: plt.Figure, path: Path, dpi: int = 120) -> None:

@@ -26,12 +26,20 @@ def save_checkpoint(path: Path | str, kind: str, shape: list[int], state: dict) 
     return Path(path)
 
 
-def load_checkpoint(path: Path | str, kind: str, shape: list[int]) -> dict:
-    """Read a checkpoint made by save_checkpoint for the same kind and shape of agent."""
+def read_checkpoint(path: Path | str) -> dict:
+    """The raw contents of a checkpoint file; CheckpointError if it cannot be read."""
     try:
         state = torch.load(path, weights_only=True)
     except (OSError, RuntimeError, EOFError, ValueError, pickle.UnpicklingError) as err:
         raise CheckpointError(f"cannot read checkpoint {path}: {err}") from err
+    if not isinstance(state, dict) or "kind" not in state:
+        raise CheckpointError(f"{path} is not an ari-twin checkpoint")
+    return state
+
+
+def load_checkpoint(path: Path | str, kind: str, shape: list[int]) -> dict:
+    """Read a checkpoint made by save_checkpoint for the same kind and shape of agent."""
+    state = read_checkpoint(path)
     if not isinstance(state, dict) or state.get("kind") != kind or list(state.get("shape", [])) != list(shape):
         found = (state.get("kind"), state.get("shape")) if isinstance(state, dict) else "not a checkpoint"
         raise CheckpointError(f"checkpoint {path} is for {found}, this agent is ({kind!r}, {list(shape)})")

@@ -13,13 +13,16 @@
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Literal
 
 import numpy as np
 import torch
 from torch import nn
 
+from learning.rl.checkpoint import CheckpointError, read_checkpoint, restore_modules, save_checkpoint
 from learning.rl.networks import mlp
 from learning.rl.sac import (
     SquashedGaussianActor,
@@ -191,3 +194,25 @@ class PEARL:
 
     save = save_soft_actor_critic
     load = load_soft_actor_critic
+
+    def save_policy(self, path: Path | str, metadata: dict | None = None) -> Path:
+        """Write what acting needs (encoder, task conditioning, actor), the config and `metadata` (e.g. the env)."""
+        state = {name: getattr(self, name).state_dict() for name in POLICY_MODULES}
+        state.update(config=dataclasses.asdict(self.config), metadata=dict(metadata or {}))
+        return save_checkpoint(path, "PEARL-policy", self._shape, state)
+
+    @classmethod
+    def from_policy(cls, path: Path | str) -> tuple[PEARL, dict]:
+        """An agent rebuilt from save_policy(), and the metadata saved with it."""
+        state = read_checkpoint(path)
+        if state["kind"] != "PEARL-policy":
+            raise CheckpointError(f"{path} holds a {state['kind']!r} checkpoint, not a PEARL policy")
+        observations, actions, _, _ = state["shape"]
+        config = dict(state["config"])
+        config.update({k: tuple(config[k]) for k in ("encoder_hidden", "hidden")})
+        agent = cls(int(observations), int(actions), PEARLConfig(**config))
+        restore_modules(path, state, **{name: getattr(agent, name) for name in POLICY_MODULES})
+        return agent, dict(state["metadata"])
+
+
+POLICY_MODULES = ("encoder", "conditioning", "actor")

@@ -209,9 +209,8 @@ def add_avatar(worldbody: mjcf.Element, name: str, look: PersonLook) -> None:
 
 def _rot(axis: int, angle: np.ndarray) -> np.ndarray:
     """Rotations (N, 3, 3) by angles (N,) [rad] about the x (0), y (1) or z (2) axis."""
-    angle = np.asarray(angle, float)
     c, s = np.cos(angle), np.sin(angle)
-    out = np.zeros((*angle.shape, 3, 3))
+    out = np.zeros((*np.shape(angle), 3, 3))
     i, j = [(1, 2), (2, 0), (0, 1)][axis]
     out[..., axis, axis] = 1.0
     out[..., i, i], out[..., j, j] = c, c
@@ -242,7 +241,7 @@ def pose_segments(heights: np.ndarray, builds: np.ndarray, state: CrowdPose) -> 
     base = _rot(2, state.heading)
 
     def apply(rotation: np.ndarray, vectors: np.ndarray) -> np.ndarray:
-        return np.einsum("nij,nj->ni", rotation, vectors)
+        return (rotation @ vectors[:, :, None])[:, :, 0]
 
     def column(x: np.ndarray | float, y: np.ndarray | float, z: np.ndarray | float) -> np.ndarray:
         out = np.empty((n, 3))
@@ -295,6 +294,18 @@ def pose_segments(heights: np.ndarray, builds: np.ndarray, state: CrowdPose) -> 
     positions = np.stack([poses[s][0] for s in SEGMENTS], axis=1)
     rotations = np.stack([poses[s][1] for s in SEGMENTS], axis=1)
     return positions, rotations
+
+
+_LANDMARK_SEGMENTS = np.array([SEGMENTS.index(segment) for _, segment, _ in LANDMARKS])
+_LANDMARK_OFFSETS = np.array([offset for _, _, offset in LANDMARKS])  # (18, 3), fractions of height
+
+
+def landmark_positions(heights: np.ndarray, builds: np.ndarray, state: CrowdPose) -> np.ndarray:
+    """World positions (N, 18, 3) [m] of every person's COCO-18 landmarks (the sites add_avatar places)."""
+    positions, rotations = pose_segments(heights, builds, state)
+    offsets = np.asarray(heights, float)[:, None, None] * _LANDMARK_OFFSETS[None]  # (N, 18, 3)
+    rotations = rotations[:, _LANDMARK_SEGMENTS]  # (N, 18, 3, 3)
+    return positions[:, _LANDMARK_SEGMENTS] + np.einsum("nlij,nlj->nli", rotations, offsets)
 
 
 def matrices_to_quats(rotations: np.ndarray) -> np.ndarray:

@@ -16,12 +16,14 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from sim.people.avatar import CrowdPose
 from sim.people.social_force import (
     SocialForceParameters,
     goal_forces,
     limit_speed,
     obstacle_forces,
     people_forces,
+    row_norms,
 )
 
 UTTERANCES = (
@@ -66,7 +68,7 @@ class Rectangle:
 
     def contains(self, points: np.ndarray, margin: float = 0.0) -> np.ndarray:
         """Whether points (N, 2) lie within `margin` of the rectangle."""
-        return np.linalg.norm(points - self.closest_points(points), axis=1) < margin + 1e-12
+        return row_norms(points - self.closest_points(points)) < margin + 1e-12
 
     def push_out(self, points: np.ndarray, radius: float) -> np.ndarray:
         """Points (N, 2) moved the least distance that puts discs of `radius` clear of the rectangle."""
@@ -76,7 +78,7 @@ class Rectangle:
         local = (points - self.centre) @ rotation
         clamped = np.clip(local, -half, half)
         away = local - clamped
-        distance = np.linalg.norm(away, axis=1)
+        distance = row_norms(away)
         outside_near = (distance > 1e-12) & (distance < radius)
         local = np.where(outside_near[:, None], clamped + away / np.maximum(distance, 1e-12)[:, None] * radius, local)
         inside = distance <= 1e-12
@@ -108,7 +110,7 @@ class RectangleSet:
         """Points (N, 2) moved clear of every rectangle by discs of `radius` (nearest rectangles only)."""
         if not self.rectangles:
             return points
-        distance = np.linalg.norm(points[:, None, :] - self.closest_points(points), axis=-1)
+        distance = row_norms(points[:, None, :] - self.closest_points(points))
         for m in np.flatnonzero((distance < radius).any(axis=0)):
             points = self.rectangles[m].push_out(points, radius)
         return points
@@ -189,7 +191,7 @@ class Crowd:
             point = self.rng.uniform([clearance_m, clearance_m], self.room - clearance_m)
             if any(o.contains(point[None], clearance_m)[0] for o in self._all_obstacles()):
                 continue
-            if avoid is None or len(avoid) == 0 or np.linalg.norm(avoid - point, axis=1).min() >= 2 * clearance_m:
+            if avoid is None or len(avoid) == 0 or row_norms(avoid - point).min() >= 2 * clearance_m:
                 return point
         raise RuntimeError("no free space left in the room for a person")
 
@@ -292,6 +294,20 @@ class Crowd:
                     self._stop_speaking(group.overlap)
                 group.overlap = None
 
+    def pose(self) -> CrowdPose:
+        """What drives the people's avatars now (positions, headings, gait, speech, head turns)."""
+        return CrowdPose(
+            x=self.position[:, 0],
+            y=self.position[:, 1],
+            heading=self.heading,
+            speed=row_norms(self.velocity),
+            gait_phase=self.gait_phase,
+            speaking=self.speaking,
+            head_yaw=self.head_yaw,
+            gesture_phase=self.gesture_phase,
+            time_s=self.time_s,
+        )
+
     # --- stepping ----------------------------------------------------------------------------
     def step(self, dt_s: float, robot: Rectangle | None = None, robot_xy: np.ndarray | None = None) -> None:
         """Advance dt_s: behaviour, social forces, integration, hard constraints, speech, attention."""
@@ -306,11 +322,11 @@ class Crowd:
             + obstacle_forces(self.position, closest, self.velocity, self.forces)
         )
         self.velocity = limit_speed(self.velocity + force * dt_s, self.desired_speed, self.forces)
-        arrived = np.linalg.norm(self.goal - self.position, axis=1) < 0.05
+        arrived = row_norms(self.goal - self.position) < 0.05
         self.velocity[arrived & (self.group_of >= 0)] = 0.0
         self.position = self._keep_clear(self.position + self.velocity * dt_s, obstacles)
         self._update_heading(dt_s)
-        speed = np.linalg.norm(self.velocity, axis=1)
+        speed = row_norms(self.velocity)
         self.gait_phase = (self.gait_phase + 2 * np.pi * speed / (0.82 * self.heights) * dt_s) % (2 * np.pi)
         self.gesture_phase = (self.gesture_phase + 2 * np.pi * 0.7 * dt_s) % (2 * np.pi)
         self._update_speech()
@@ -318,7 +334,7 @@ class Crowd:
 
     def _update_goals(self, dt_s: float) -> None:
         b = self.behaviour
-        far = np.linalg.norm(self.goal - self.position, axis=1) > ARRIVAL_TOLERANCE_M
+        far = row_norms(self.goal - self.position) > ARRIVAL_TOLERANCE_M
         leave = self.rng.random(len(self.heights)) < b.leave_rate_per_s * dt_s
         for person in range(len(self.heights)):
             if self.group_of[person] >= 0:
@@ -342,14 +358,14 @@ class Crowd:
         """Separate overlapping bodies, then push every body out of obstacles and back inside the walls."""
         r = self.forces.body_radius_m
         away = positions[:, None] - positions[None]
-        distance = np.linalg.norm(away, axis=-1)
+        distance = row_norms(away)
         np.fill_diagonal(distance, np.inf)
         overlap = np.maximum(2 * r - distance, 0.0)  # each of a pair moves half the overlap apart
         positions = positions + np.sum((overlap / 2 / np.maximum(distance, 1e-9))[..., None] * away, axis=1)
         return np.clip(obstacles.push_out(positions, r), r, self.room - r)
 
     def _update_heading(self, dt_s: float) -> None:
-        speed = np.linalg.norm(self.velocity, axis=1)
+        speed = row_norms(self.velocity)
         target = np.where(speed > 0.15, np.arctan2(self.velocity[:, 1], self.velocity[:, 0]), self.heading)
         for person in np.flatnonzero(speed <= 0.15):
             g = self.group_of[person]
@@ -361,20 +377,16 @@ class Crowd:
 
     def _update_attention(self, dt_s: float, robot_xy: np.ndarray | None) -> None:
         """Heads turn (at most 4 rad/s, within +-70 deg of the body) to the speaker, or the near robot."""
-        target_yaw = np.zeros(len(self.heights))
-        for person in range(len(self.heights)):
-            look_at = None
-            g = self.group_of[person]
-            if g >= 0 and self.groups[g].speaker is not None and self.groups[g].speaker != person:
-                look_at = self.position[self.groups[g].speaker]
-            elif (
-                robot_xy is not None
-                and np.linalg.norm(robot_xy - self.position[person]) < self.behaviour.attention_distance_m
-            ):
-                look_at = robot_xy
-            if look_at is not None:
-                direction = look_at - self.position[person]
-                bearing = np.arctan2(direction[1], direction[0])
-                target_yaw[person] = np.angle(np.exp(1j * (bearing - self.heading[person])))
+        look_at = np.full((len(self.heights), 2), np.nan)
+        if robot_xy is not None:
+            near = row_norms(robot_xy - self.position) < self.behaviour.attention_distance_m
+            look_at[near] = robot_xy
+        for group in self.groups:
+            if group.speaker is not None:
+                listeners = [m for m in group.members if m != group.speaker]
+                look_at[listeners] = self.position[group.speaker]
+        direction = look_at - self.position
+        bearing = np.arctan2(direction[:, 1], direction[:, 0])
+        target_yaw = np.where(np.isnan(bearing), 0.0, np.angle(np.exp(1j * (bearing - self.heading))))
         target_yaw = np.clip(target_yaw, -np.radians(70), np.radians(70))
         self.head_yaw += np.clip(target_yaw - self.head_yaw, -4.0 * dt_s, 4.0 * dt_s)

@@ -30,16 +30,15 @@ class SocialForceParameters:
     body_radius_m: float = 0.2  # a person's footprint, for keeping clear of obstacles (our choice)
 
 
-def _ellipse_b(r: np.ndarray, step: np.ndarray) -> np.ndarray:
-    """Semi-minor axis b of the ellipse through r (..., 2) with foci 0 and `step` (..., 2)."""
-    a = np.linalg.norm(r, axis=-1) + np.linalg.norm(r - step, axis=-1)
-    return 0.5 * np.sqrt(np.maximum(a**2 - np.sum(step**2, axis=-1), 1e-12))
+def row_norms(vectors: np.ndarray) -> np.ndarray:
+    """Euclidean norms over the last axis (...,) of vectors (..., D); faster than np.linalg.norm on small arrays."""
+    return np.sqrt(np.einsum("...i,...i->...", vectors, vectors))
 
 
 def _fov_weight(direction: np.ndarray, force: np.ndarray, p: SocialForceParameters) -> np.ndarray:
     """c where the force comes from behind the walking direction (..., 2), else 1."""
     cos_limit = np.cos(p.field_of_view_rad / 2)
-    cos = np.sum(direction * -force, axis=-1) / np.maximum(np.linalg.norm(force, axis=-1), 1e-12)
+    cos = np.sum(direction * -force, axis=-1) / np.maximum(row_norms(force), 1e-12)
     return np.where(cos >= cos_limit, 1.0, p.behind_weight)
 
 
@@ -49,18 +48,18 @@ def people_forces(positions: np.ndarray, velocities: np.ndarray, p: SocialForceP
     if n < 2:
         return np.zeros_like(positions)
     r = positions[:, None, :] - positions[None, :, :]  # r_ij = x_i - x_j, (N, N, 2)
-    speed = np.linalg.norm(velocities, axis=1)
+    speed = row_norms(velocities)
     heading = velocities / np.maximum(speed, 1e-9)[:, None]
     step = (speed * p.step_time_s)[None, :, None] * heading[None, :, :]  # v_j dt e_j
-    eps = 1e-5  # [m], central differences of the potential
-    gradient = np.zeros_like(r)
-    for axis in range(2):
-        shift = np.zeros(2)
-        shift[axis] = eps
-        plus = p.people_strength_m2_s2 * np.exp(-_ellipse_b(r + shift, step) / p.people_range_m)
-        minus = p.people_strength_m2_s2 * np.exp(-_ellipse_b(r - shift, step) / p.people_range_m)
-        gradient[..., axis] = (plus - minus) / (2 * eps)
-    force = -gradient
+    # -grad V(b(r)) = V0 / sigma exp(-b / sigma) grad b, with grad b = A / (4 b) (r / |r| + (r - s) / |r - s|)
+    # from b^2 = (A^2 - |s|^2) / 4 and A = |r| + |r - s|.
+    behind = r - step
+    u, w = np.maximum(row_norms(r), 1e-9), np.maximum(row_norms(behind), 1e-9)
+    a = u + w
+    b = 0.5 * np.sqrt(np.maximum(a**2 - np.sum(step**2, axis=-1), 1e-12))
+    grad_b = (a / (4 * b))[..., None] * (r / u[..., None] + behind / w[..., None])
+    magnitude = p.people_strength_m2_s2 / p.people_range_m * np.exp(-b / p.people_range_m)
+    force = magnitude[..., None] * grad_b
     force[np.arange(n), np.arange(n)] = 0.0
     weight = _fov_weight(heading[:, None, :], force, p)
     return np.sum(weight[..., None] * force, axis=1)
@@ -71,11 +70,11 @@ def obstacle_forces(
 ) -> np.ndarray:
     """Repulsion (N, 2) from obstacles, given each person's closest point on each obstacle (N, M, 2)."""
     away = positions[:, None, :] - closest_points
-    distance = np.linalg.norm(away, axis=-1)
+    distance = row_norms(away)
     gap = np.maximum(distance - p.body_radius_m, 1e-3)
     magnitude = p.obstacle_strength_m2_s2 / p.obstacle_range_m * np.exp(-gap / p.obstacle_range_m)
     force = (magnitude / np.maximum(distance, 1e-9))[..., None] * away
-    speed = np.linalg.norm(velocities, axis=1)
+    speed = row_norms(velocities)
     heading = velocities / np.maximum(speed, 1e-9)[:, None]
     weight = _fov_weight(heading[:, None, :], force, p)
     return np.sum(weight[..., None] * force, axis=1)
@@ -90,7 +89,7 @@ def goal_forces(
 ) -> np.ndarray:
     """(v0 e - v) / tau toward each goal (N, 2); a person within 0.5 m of the goal slows down to it."""
     to_goal = goals - positions
-    distance = np.linalg.norm(to_goal, axis=1)
+    distance = row_norms(to_goal)
     speed = desired_speed * np.clip(distance / 0.5, 0.0, 1.0)
     desired = to_goal / np.maximum(distance, 1e-9)[:, None] * speed[:, None]
     return (desired - velocities) / p.relaxation_time_s
@@ -99,5 +98,5 @@ def goal_forces(
 def limit_speed(velocities: np.ndarray, desired_speed: np.ndarray, p: SocialForceParameters) -> np.ndarray:
     """Velocities (N, 2) capped at max_speed_factor times each person's desired speed."""
     cap = p.max_speed_factor * desired_speed
-    speed = np.linalg.norm(velocities, axis=1)
+    speed = row_norms(velocities)
     return velocities * np.minimum(1.0, cap / np.maximum(speed, 1e-9))[:, None]

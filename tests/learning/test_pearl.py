@@ -91,14 +91,19 @@ def test_meta_training_smoke():
         pearl=PEARLConfig(**SMALL),
     )
     result = meta_train(config, "pearl", seed=0)
-    assert set(result["final"]) == {"adapted_return", "prior_return"}
+    final = result["final"]
+    assert set(final) == {"adapted_return", "prior_return", "posterior_mean_spread", "kl_to_prior"}
+    assert len(final["posterior_mean_spread"]) == len(final["kl_to_prior"]) == config.latent
+    assert min(final["kl_to_prior"]) >= 0.0
 
 
 def test_sac_200_baseline_smoke():
     from learning.experiments.pearl_point_robot import sac_200
 
-    config = MetaConfig(test_tasks=1, exploration_steps=40, batch_size=8, pearl=PEARLConfig(**SMALL))
-    assert np.isfinite(sac_200(config, seed=0, updates_per_observation=1))
+    config = MetaConfig(
+        test_tasks=1, exploration_steps=40, batch_size=8, sac_200_updates_per_observation=1, pearl=PEARLConfig(**SMALL)
+    )
+    assert np.isfinite(sac_200(config, seed=0))
 
 
 def test_pearl_checkpoint_round_trip_and_mismatch(tmp_path):

@@ -1,0 +1,154 @@
+"""`AriGaze-v0`: ARI's head looks at the people of a room (D6.5 section 5.1.3, gaze control).
+
+ARI stands at (14, 5) facing the reception room; 5 people walk, gather in conversation groups and talk.
+- Action (2,) in [-1, 1]: pan and tilt rates; at full command the field of view moves 0.16 and 0.11 in
+  normalised scene coordinates per step (see `head_view`). Tilt is positive looking down (the vendor's
+  sign). A step lasts `step_s` = 0.2 s; an episode 200 steps (40 s).
+- Observation (996,) float32, concatenated: 18 landmark heatmaps 7 x 7 of the people in the head
+  camera's field of view (COCO-18 order, rows down the image), the 14 x 8 sound-source map over the
+  whole scene (azimuth bins from right to left, elevation bins from down to up), pan and tilt [rad].
+  `split_observation` takes it apart.
+- Reward components (eqs. 5.23-5.25), in `info["reward_components"]` every step:
+  R_vis = sum over people whose face is in view of 2 - exp(-t_p), t_p [s] since last seen (inf if never);
+  R_aud = 0 if nobody speaks, -0.5 if all speakers are out of view, else 2 |speakers in view|;
+  R_mov = -16 |a|. The task (a convex or random-MLP combination) turns them into the reward.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any, ClassVar
+
+import gymnasium as gym
+import numpy as np
+
+from controllers.diff_drive import Twist
+from learning.envs.head_view import (
+    HEATMAP_CELLS,
+    SOUND_MAP_BINS,
+    CameraView,
+    GazeScene,
+    facing_camera,
+    landmark_heatmaps,
+    view_points,
+)
+from learning.envs.reward_families import Task
+from learning.envs.twin_env import TwinEnv, TwinEnvConfig
+from sim.audio import SoundMap, sound_map
+from sim.people.avatar import LANDMARK_NAMES
+from sim.world import WorldConfig
+
+COMPONENTS = ("vis", "aud", "mov")
+MOVEMENT_GAIN = 16.0  # K_mov of eq. 5.25
+_EARS = [LANDMARK_NAMES.index("right_ear"), LANDMARK_NAMES.index("left_ear")]
+_NOSE = LANDMARK_NAMES.index("nose")
+HEATMAP_SIZE = len(LANDMARK_NAMES) * HEATMAP_CELLS**2
+SOUND_SIZE = SOUND_MAP_BINS[0] * SOUND_MAP_BINS[1]
+
+
+@dataclass(frozen=True, kw_only=True)
+class GazeConfig(TwinEnvConfig):
+    """The gaze environment: TwinEnvConfig's fields and the conversation groups."""
+
+    groups: int = 2  # conversation groups at the start (speech happens in groups)
+
+    def world(self) -> WorldConfig:
+        """The world both fidelities build: the reception scenario, ARI at (14, 5) facing the room."""
+        return WorldConfig(
+            scenario="reception",
+            num_people=self.num_people,
+            groups=self.groups,
+            people_dt_s=self.people_dt_s,
+            seed=self.world_seed,
+        )
+
+
+def gaze_reward_components(
+    faces_in_view: np.ndarray, speaking: np.ndarray, since_seen_s: np.ndarray, action: np.ndarray
+) -> np.ndarray:
+    """(R_vis, R_aud, R_mov) from per-person flags (N,), time since each was last seen (N,) [s], action (2,)."""
+    r_vis = float(np.sum(2.0 - np.exp(-since_seen_s[faces_in_view])))
+    heard_in_view = int(np.sum(speaking & faces_in_view))
+    r_aud = 0.0 if not speaking.any() else (2.0 * heard_in_view if heard_in_view else -0.5)
+    r_mov = -MOVEMENT_GAIN * float(np.hypot(*action))
+    return np.array([r_vis, r_aud, r_mov])
+
+
+def split_observation(obs: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Heatmaps (18, 7, 7), sound map (14, 8) and (pan, tilt) from an observation (996,)."""
+    heatmaps = obs[:HEATMAP_SIZE].reshape(len(LANDMARK_NAMES), HEATMAP_CELLS, HEATMAP_CELLS)
+    sound = obs[HEATMAP_SIZE : HEATMAP_SIZE + SOUND_SIZE].reshape(SOUND_MAP_BINS)
+    return heatmaps, sound, obs[HEATMAP_SIZE + SOUND_SIZE :]
+
+
+class AriGazeEnv(TwinEnv):
+    """Gaze control on the twin; keyword options override GazeConfig fields (e.g. fidelity="physics")."""
+
+    metadata: ClassVar[dict] = {"render_modes": []}
+    components = COMPONENTS
+    config: GazeConfig
+
+    def __init__(self, config: GazeConfig | None = None, task: Task | None = None, **options: Any) -> None:
+        super().__init__(config or GazeConfig(), task, options)
+        self.scene = GazeScene()
+        self._sound = self.scene.sound_map_config()
+        self._sound.validate()
+        size = HEATMAP_SIZE + SOUND_SIZE + 2
+        low = np.zeros(size, np.float32)
+        high = np.ones(size, np.float32)
+        low[-2:], high[-2:] = -np.pi, np.pi
+        self.observation_space = gym.spaces.Box(low, high, dtype=np.float32)
+        self._last_seen_s = np.full(self.config.num_people, -np.inf)
+        self.view: CameraView | None = None  # the last step's view of every person's landmarks (for videos)
+        self.sound: SoundMap | None = None  # the last step's sound map
+
+    def reset(self, *, seed: int | None = None, options: dict | None = None) -> tuple[np.ndarray, dict]:
+        """New people placement drawn from the env's generator; options={"task": task} switches the task."""
+        self._begin_episode(seed, options)
+        self._last_seen_s[:] = -np.inf
+        obs, faces_in_view = self._observe()
+        self._last_seen_s[faces_in_view] = 0.0
+        return obs, {"faces_in_view": int(faces_in_view.sum())}
+
+    def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict]:
+        """Turn the head for one step, move the people, and score the new view."""
+        a = np.clip(np.asarray(action, float), -1.0, 1.0)
+        if a.shape != (2,) or not np.isfinite(a).all():
+            raise ValueError(f"AriGaze-v0 action must be 2 finite numbers (pan, tilt rates), got {action!r}")
+        self.twin.step(a * self.scene.max_step_rad / self.config.step_s, Twist(0.0, 0.0))
+        truncated = self._tick()
+        now = self._steps * self.config.step_s
+        obs, faces_in_view = self._observe()
+        speaking = self.twin.crowd.speaking.copy()
+        components = gaze_reward_components(faces_in_view, speaking, now - self._last_seen_s, a)
+        self._last_seen_s[faces_in_view] = now
+        info = {
+            "reward_components": dict(zip(COMPONENTS, components.tolist())),
+            "faces_in_view": int(faces_in_view.sum()),
+            "speakers": int(speaking.sum()),
+            "speakers_in_view": int((speaking & faces_in_view).sum()),
+        }
+        return obs, self.task(components), False, truncated, info
+
+    def _observe(self) -> tuple[np.ndarray, np.ndarray]:
+        """The observation (996,) and which people's faces are in view (N,)."""
+        twin = self.twin
+        position, rotation = twin.head_camera()
+        landmarks = twin.landmarks()  # (N, 18, 3)
+        head_centres = landmarks[:, _EARS].mean(axis=1, keepdims=True)
+        crowd = twin.crowd
+        view = view_points(
+            position, rotation, np.concatenate([landmarks, head_centres], 1), crowd.position, twin.heights_m, self.scene
+        )
+        seen = view.visible[:, :-1] & facing_camera(position, landmarks, twin.head_yaw_world())
+        self.view = CameraView(view.image_xy[:, :-1], seen)
+        self.sound = heard = sound_map(
+            self._sound,
+            landmarks[:, _NOSE],
+            np.arange(len(landmarks)),
+            crowd.speaking,
+            tuple(twin.robot_pose()),
+            self.np_random,
+        )
+        obs = np.concatenate([landmark_heatmaps(self.view).ravel(), heard.heatmap.ravel(), twin.head_angles()])
+        return obs.astype(np.float32), view.visible[:, -1]

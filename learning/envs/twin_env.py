@@ -1,0 +1,61 @@
+"""What the social environments share: configuration fields, the twin, the task, and the episode clock."""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+
+from learning.envs.reward_families import Family, Task, sample_tasks
+from learning.envs.twin import Fidelity, Twin, make_twin
+from sim.world import WorldConfig
+
+
+@dataclass(frozen=True, kw_only=True)
+class TwinEnvConfig:
+    """Fidelity, reward family, timing and people of an environment on the twin."""
+
+    fidelity: Fidelity = "fast"
+    family: Family = "convex"
+    step_s: float = 0.2
+    episode_steps: int = 200
+    num_people: int = 5
+    people_dt_s: float = 0.2  # the crowd's integration step, a whole divisor of step_s
+    world_seed: int = 0  # who the people are (heights, builds, colours)
+
+    def world(self) -> WorldConfig:
+        """The world both fidelities build."""
+        raise NotImplementedError
+
+
+class TwinEnv(gym.Env):
+    """A gymnasium env on a twin whose reward is a task over named components. Actions (2,) in [-1, 1]."""
+
+    components: tuple[str, ...] = ()
+
+    def __init__(self, config: TwinEnvConfig, task: Task | None, options: dict[str, Any]) -> None:
+        self.config = dataclasses.replace(config, **options)
+        self.twin: Twin = make_twin(self.config.fidelity, self.config.world(), self.config.step_s)
+        self.action_space = gym.spaces.Box(-1.0, 1.0, shape=(2,), dtype=np.float32)
+        self.task: Task = task or sample_tasks(self.config.family, np.random.default_rng(0), len(self.components), 1)[0]
+        self._steps = 0
+
+    def set_task(self, task: Task) -> None:
+        """Use `task` to combine the reward components from the next step on."""
+        self.task = task
+
+    def _begin_episode(self, seed: int | None, options: dict | None) -> None:
+        """Seed, switch the task if options={"task": task}, place the people anew, restart the clock."""
+        super().reset(seed=seed)
+        if options and "task" in options:
+            self.set_task(options["task"])
+        self.twin.reset(int(self.np_random.integers(2**31)))
+        self._steps = 0
+
+    def _tick(self) -> bool:
+        """Count one step; True when the episode is over (truncated)."""
+        self._steps += 1
+        return self._steps >= self.config.episode_steps

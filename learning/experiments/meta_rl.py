@@ -1,0 +1,193 @@
+"""Meta-training and meta-testing PEARL agents on any task family, and D6.5's SAC-200 baseline.
+
+An environment here is a gymnasium env with `set_task(task)` whose episodes end by truncation; actions
+are the agent's [-1, 1] scaled by the action space's bound.
+Meta-training: each iteration collects, for `tasks_per_iteration` training tasks, one episode with z
+from the prior and one with z from the posterior of that task's recent transitions, then takes
+`gradient_steps` steps on meta-batches of `meta_batch` tasks (context and RL batches per task).
+Meta-test (D6.5): on each test task explore `exploration_steps` steps with z drawn from the prior,
+take z as the posterior mean of that context, record one deterministic episode; the same policy with
+z from the prior is the unadapted reference. The posterior-collapse diagnostic is taken from the same
+contexts: per latent dimension, the spread (standard deviation) of the posterior means across test
+tasks and the mean KL divergence of the posterior to the prior N(0, 1).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass, field
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+import torch
+from tqdm import tqdm
+
+from learning.rl.pearl import PEARL, PEARLConfig
+from learning.rl.replay import ReplayBuffer
+from learning.rl.sac import SAC, SACConfig
+from learning.rl.spaces import check_spaces
+
+CONDITIONINGS = ("pearl", "rbf", "matched")
+
+
+@dataclass(frozen=True, kw_only=True)
+class MetaConfig:
+    """The meta-training and meta-test budget."""
+
+    iterations: int = 40
+    gradient_steps: int = 50
+    train_tasks: int = 40
+    test_tasks: int = 10
+    tasks_per_iteration: int = 5
+    meta_batch: int = 10
+    context_size: int = 64
+    batch_size: int = 64
+    exploration_steps: int = 200  # meta-test exploration with z from the prior
+    eval_every: int = 10  # iterations between meta-tests
+    replay_capacity: int = 10_000  # transitions per training task
+    latent: int = 5
+    seeds: tuple[int, ...] = (0, 1)
+    conditionings: tuple[str, ...] = CONDITIONINGS
+    sac_200_updates_per_observation: int = 10
+    workers: int = 2
+    ray_address: str | None = None  # run the jobs on a Ray cluster ("local" starts one here) instead
+    pearl: PEARLConfig = field(default_factory=PEARLConfig)
+
+
+def transition_vector(obs: np.ndarray, action: np.ndarray, reward: float, next_obs: np.ndarray) -> np.ndarray:
+    """One context row (s, a, r, s'), (2 S + A + 1,) float32."""
+    return np.concatenate([obs, action, [reward], next_obs]).astype(np.float32)
+
+
+def _scale(env: gym.Env) -> np.ndarray:
+    return np.asarray(env.action_space.high, float)
+
+
+def rollout(agent: PEARL, env: gym.Env, z: np.ndarray, deterministic: bool = False) -> list[tuple]:
+    """One episode with a fixed z: list of (obs, action in [-1, 1], reward, next_obs, done)."""
+    obs, _ = env.reset()
+    steps = []
+    scale = _scale(env)
+    while True:
+        action = agent.act(obs, z, deterministic)
+        next_obs, reward, terminated, truncated, _ = env.step(scale * action)
+        steps.append((obs, action, float(reward), next_obs, float(terminated)))
+        obs = next_obs
+        if terminated or truncated:
+            return steps
+
+
+def infer_task(agent: PEARL, env: gym.Env, steps: int, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
+    """Explore `steps` steps with z from the prior (a new z each episode); the posterior (mean, variance) (d,)."""
+    context: list[np.ndarray] = []
+    while len(context) < steps:
+        for obs, action, reward, next_obs, _ in rollout(agent, env, agent.prior_sample(rng)):
+            context.append(transition_vector(obs, action, reward, next_obs))
+    return agent.posterior(np.array(context[:steps]))
+
+
+def meta_test(agent: PEARL, env: gym.Env, tasks: list[Any], config: MetaConfig, rng: np.random.Generator) -> dict:
+    """Mean return over test tasks adapted (posterior mean) and from the prior, and the collapse diagnostic."""
+    adapted, prior, means, kls = [], [], [], []
+    env.reset(seed=int(rng.integers(2**31)))  # the same worlds at every meta-test
+    for task in tasks:
+        env.set_task(task)
+        mean, variance = infer_task(agent, env, config.exploration_steps, rng)
+        means.append(mean)
+        kls.append(0.5 * (variance + mean**2 - 1.0 - np.log(variance)))
+        adapted.append(sum(step[2] for step in rollout(agent, env, mean, deterministic=True)))
+        prior.append(sum(step[2] for step in rollout(agent, env, agent.prior_sample(rng), deterministic=True)))
+    return {
+        "adapted_return": float(np.mean(adapted)),
+        "prior_return": float(np.mean(prior)),
+        "posterior_mean_spread": np.std(means, axis=0).tolist(),  # per latent dimension
+        "kl_to_prior": np.mean(kls, axis=0).tolist(),
+    }
+
+
+def meta_train(
+    config: MetaConfig,
+    env: gym.Env,
+    train_tasks: list[Any],
+    test_tasks: list[Any],
+    conditioning: str,
+    seed: int,
+    writer: Any = None,
+) -> dict:
+    """Meta-train one agent; returns its meta-test curve [(iteration, env steps, metrics)], final metrics, agent."""
+    torch.set_num_threads(1)
+    rng = np.random.default_rng(seed)
+    env.reset(seed=seed)
+    check_spaces("PEARL", env.observation_space, env.action_space)
+    obs_size, action_size = env.observation_space.shape[0], env.action_space.shape[0]
+    pearl_config = dataclasses.replace(config.pearl, conditioning=conditioning, latent=config.latent)  # type: ignore[arg-type]
+    agent = PEARL(obs_size, action_size, pearl_config, seed=seed)
+    shapes = {"obs": (obs_size,), "action": (action_size,), "reward": (), "next_obs": (obs_size,), "done": ()}
+    buffers = [ReplayBuffer(config.replay_capacity, shapes) for _ in train_tasks]
+    contexts = [ReplayBuffer(400, {"transition": (2 * obs_size + action_size + 1,)}) for _ in train_tasks]
+    curve, env_steps = [], 0
+    for iteration in tqdm(range(config.iterations), desc=f"{conditioning} seed {seed}", leave=False):
+        for task in rng.choice(len(train_tasks), config.tasks_per_iteration, replace=False):
+            env.set_task(train_tasks[task])
+            z_posterior = agent.prior_sample(rng)
+            if contexts[task].size:
+                mean, variance = agent.posterior(contexts[task].sample(config.context_size, rng)["transition"])
+                z_posterior = (mean + np.sqrt(variance) * rng.standard_normal(config.latent)).astype(np.float32)
+            for z in (agent.prior_sample(rng), z_posterior):
+                for obs, action, reward, next_obs, done in rollout(agent, env, z):
+                    buffers[task].add(obs=obs, action=action, reward=reward, next_obs=next_obs, done=done)
+                    contexts[task].add(transition=transition_vector(obs, action, reward, next_obs))
+                    env_steps += 1
+        ready = [t for t in range(len(train_tasks)) if buffers[t].size >= config.batch_size]
+        for _ in range(config.gradient_steps):
+            tasks = rng.choice(ready, min(config.meta_batch, len(ready)), replace=False)
+            context = torch.as_tensor(
+                np.stack([contexts[t].sample(config.context_size, rng)["transition"] for t in tasks])
+            )
+            samples = [buffers[t].sample(config.batch_size, rng) for t in tasks]
+            batch = {k: torch.as_tensor(np.stack([s[k] for s in samples])) for k in shapes}
+            agent.update(context, batch)
+        if (iteration + 1) % config.eval_every == 0 or iteration + 1 == config.iterations:
+            metrics = meta_test(agent, env, test_tasks, config, np.random.default_rng(seed + 7))
+            curve.append((iteration + 1, env_steps, metrics))
+            if writer is not None:
+                for key in ("adapted_return", "prior_return"):
+                    writer.add_scalar(f"meta_test/{key}", metrics[key], env_steps)
+    return {"curve": curve, "final": curve[-1][2], "agent": agent}
+
+
+def sac_200(config: MetaConfig, env: gym.Env, tasks: list[Any], seed: int) -> list[float]:
+    """D6.5's SAC-200 baseline: per task a fresh SAC trained only on `exploration_steps` transitions
+    (random actions), with many gradient steps per observation; the return of one episode per task."""
+    torch.set_num_threads(1)
+    rng = np.random.default_rng(seed)
+    env.reset(seed=seed)
+    obs_size, action_size = env.observation_space.shape[0], env.action_space.shape[0]
+    scale = _scale(env)
+    reward_scale = config.pearl.reward_scale
+    returns = []
+    for task in tasks:
+        env.set_task(task)
+        sac_config = SACConfig(hidden=config.pearl.hidden, batch_size=config.batch_size)
+        agent = SAC(obs_size, action_size, sac_config, seed=seed)
+        buffer = ReplayBuffer(
+            config.exploration_steps,
+            {"obs": (obs_size,), "action": (action_size,), "reward": (), "next_obs": (obs_size,), "done": ()},
+        )
+        obs, _ = env.reset()
+        for _ in range(config.exploration_steps):
+            action = rng.uniform(-1, 1, action_size)
+            next_obs, reward, terminated, truncated, _ = env.step(scale * action)
+            buffer.add(obs=obs, action=action, reward=reward_scale * reward, next_obs=next_obs, done=float(terminated))
+            obs = env.reset()[0] if terminated or truncated else next_obs
+        for _ in range(config.exploration_steps * config.sac_200_updates_per_observation):
+            agent.update(buffer.sample(config.batch_size, rng))
+        obs, _ = env.reset()
+        total, done = 0.0, False
+        while not done:
+            obs, reward, terminated, truncated, _ = env.step(scale * agent.act(obs, deterministic=True))
+            total += float(reward)
+            done = terminated or truncated
+        returns.append(total)
+    return returns

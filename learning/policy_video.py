@@ -1,0 +1,130 @@
+"""`ari-twin run-policy`: a trained PEARL policy drives ARI in the physics twin, rendered to MP4.
+
+The policy first adapts to the task as in meta-testing (200 exploration steps with z from the prior,
+then z = the posterior mean), then plays one episode that is recorded: for gaze the head camera
+(landmarks the environment sees drawn on it) beside the room's overview camera and the sound map; for
+social navigation the torso fisheye beside the overview. The reward components and the return are
+written on every frame. People are integrated at 25 Hz here (training uses 5 Hz) so that they move
+smoothly on video.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import cv2
+import numpy as np
+
+from learning.envs import ARI_ENVS, make_ari_env
+from learning.envs.reward_families import parse_task_spec
+from learning.experiments.meta_rl import infer_task
+from learning.rl.checkpoint import CheckpointError
+from learning.rl.pearl import PEARL
+from sim.cameras import FisheyeCamera, PinholeCamera
+from sim.errors import ConfigError
+from sim.render_world import sound_panel
+from sim.video import OffscreenRenderer, write_video
+from sim.world import ROBOT_PREFIX
+
+PANEL_HEIGHT = 448
+VIDEO_PEOPLE_DT_S = 0.04
+FRAMES_PER_STEP = 5  # 0.2 s steps at 25 frames per second
+
+
+@dataclass(frozen=True, kw_only=True)
+class PolicyRun:
+    """What to run: checkpoint, environment name, task spec (None: the family's first seeded task), seed."""
+
+    checkpoint: Path
+    env: str
+    task: str | None = None
+    seed: int = 0
+    exploration_steps: int = 200
+    episode_steps: int | None = None  # None: the environment's (200)
+
+
+def load_policy_for(checkpoint: Path, env_name: str) -> tuple[PEARL, dict]:
+    """The agent and its metadata; CheckpointError if it was trained on another environment."""
+    if env_name not in ARI_ENVS:
+        raise ConfigError(f"unknown environment '{env_name}'; valid: {', '.join(ARI_ENVS)}")
+    agent, metadata = PEARL.from_policy(checkpoint)
+    if metadata.get("env") != env_name:
+        raise CheckpointError(
+            f"checkpoint {checkpoint} was trained on '{metadata.get('env')}', not '{env_name}'; "
+            f"pass --env {metadata.get('env')}"
+        )
+    return agent, metadata
+
+
+def run_policy(run: PolicyRun, out: Path) -> tuple[Path, dict]:
+    """Adapt, play one rendered episode in the physics fidelity; returns the video path and the episode summary."""
+    agent, metadata = load_policy_for(run.checkpoint, run.env)
+    family = metadata.get("family", "convex")
+    options = {"episode_steps": run.episode_steps} if run.episode_steps else {}
+    env = make_ari_env(run.env, fidelity="physics", family=family, people_dt_s=VIDEO_PEOPLE_DT_S, **options)
+    if env.observation_space.shape[0] != agent._shape[0]:
+        raise CheckpointError(
+            f"checkpoint {run.checkpoint} expects {agent._shape[0]} observations, {run.env} gives "
+            f"{env.observation_space.shape[0]}"
+        )
+    task = parse_task_spec(run.task or f"{family}-seed:0", len(env.components))
+    env.set_task(task)
+    env.reset(seed=run.seed)
+    z, _ = infer_task(agent, env, run.exploration_steps, np.random.default_rng(run.seed))
+    world = env.twin.world
+    overview = OffscreenRenderer(world.model, 800, PANEL_HEIGHT)
+    camera = (
+        PinholeCamera(world.model, ROBOT_PREFIX + "head_front_camera", 597, PANEL_HEIGHT)
+        if run.env == "gaze"
+        else FisheyeCamera(world.model, ROBOT_PREFIX + "front_fisheye_camera", 800, PANEL_HEIGHT)
+    )
+    frames: list[np.ndarray] = []
+    state = {"components": {}, "return": 0.0, "step": 0}
+    periods_per_frame = round(env.config.step_s / FRAMES_PER_STEP / world.config.control_dt_s)
+    periods = [0]
+
+    def hook() -> None:
+        if periods[0] % periods_per_frame == 0:
+            frames.append(_compose(env, camera.render(world.data), overview, state))
+        periods[0] += 1
+
+    obs, _ = env.reset(seed=run.seed + 1)
+    world.sim.before_control_period.append(hook)
+    done, metrics = False, {}
+    try:
+        while not done:
+            obs, reward, terminated, truncated, info = env.step(agent.act(obs, z, deterministic=True))
+            state["step"] += 1
+            state["return"] += reward
+            state["components"] = info["reward_components"]
+            metrics = info.get("metrics", {})
+            done = terminated or truncated
+        path = write_video(out, len(frames), lambda i: frames[i], FRAMES_PER_STEP / env.config.step_s, out.name)
+    finally:
+        world.sim.before_control_period.remove(hook)
+        overview.close()
+        camera.close()
+    summary = {"return": state["return"], "steps": state["step"], "task": task.to_dict(), "z": z.tolist()}
+    return path, {**summary, **({"metrics": metrics} if metrics else {})}
+
+
+def _compose(env, image: np.ndarray, overview: OffscreenRenderer, state: dict) -> np.ndarray:
+    """One video frame: the robot's camera, the overview (for gaze also the sound map), the rewards written on."""
+    image = image.copy()
+    panels = [image, overview.render(env.twin.world.data, "overview").copy()]
+    view = getattr(env, "view", None)
+    if view is not None:  # gaze: the landmarks the environment sees, and the sound map over the scene
+        h, w = image.shape[:2]
+        pixels = (view.image_xy + 1.0) / 2.0 * [w, h]
+        for person, person_pixels in enumerate(pixels):
+            for k in np.flatnonzero(view.visible[person]):
+                x, y = person_pixels[k]
+                cv2.circle(image, (int(x), int(y)), 4, (255, 255, 0), -1, cv2.LINE_AA)
+        panels.append(sound_panel(env.sound, env.scene.sound_map_config(), 300, PANEL_HEIGHT))
+    frame = np.hstack(panels)
+    lines = [f"step {state['step']}  return {state['return']:.1f}"]
+    lines += [f"R_{name} {value:+.2f}" for name, value in state["components"].items()]
+    for k, text in enumerate(lines):
+        cv2.putText(frame, text, (10, 24 + 22 * k), cv2.FONT_HERSHEY_SIMPLEX, 0.6, (255, 255, 255), 2, cv2.LINE_AA)
+    return frame
