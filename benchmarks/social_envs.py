@@ -1,22 +1,22 @@
 """Speed of the social environments: env steps/s of AriGaze-v0 and AriSocialNav-v0 in both fidelities,
-one process, and in the fast fidelity also two processes (gymnasium's AsyncVectorEnv, one per core).
-Random actions, episodes reset as they end. Run: `.venv/bin/python -m benchmarks.social_envs`.
+one process, and in the fast fidelity also two independent processes at once (one per core, as the
+experiments run their jobs), summed. Random actions, episodes reset as they end.
+Run: `.venv/bin/python -m benchmarks.social_envs`.
 Targets (issue 6): 2,000 steps/s for gaze and 1,000 for social navigation, fast, on this 2-core CPU.
 """
 
 from __future__ import annotations
 
+import multiprocessing
 import statistics
 import time
 
-import gymnasium as gym
 import numpy as np
 
-import learning.envs  # noqa: F401  (registers the ids)
 from learning.envs import make_ari_env
 
 STEPS = {"fast": 2000, "physics": 200}
-ENVS = {"gaze": "AriGaze-v0", "social-nav": "AriSocialNav-v0"}
+ENVS = ("gaze", "social-nav")
 
 
 def single_process(name: str, fidelity: str) -> float:
@@ -36,20 +36,14 @@ def single_process(name: str, fidelity: str) -> float:
     return statistics.median(rates)
 
 
+def _fast_rate(name: str) -> float:
+    return single_process(name, "fast")
+
+
 def two_processes(name: str) -> float:
-    """Total steps/s of two fast environments stepping in parallel worker processes."""
-    vector = gym.vector.AsyncVectorEnv([lambda: gym.make(ENVS[name])] * 2, context="spawn")
-    vector.reset(seed=0)
-    rng = np.random.default_rng(0)
-    for _ in range(20):  # warm up the workers
-        vector.step(rng.uniform(-1, 1, (2, 2)))
-    steps = STEPS["fast"] // 2
-    start = time.perf_counter()
-    for _ in range(steps):
-        vector.step(rng.uniform(-1, 1, (2, 2)))
-    rate = 2 * steps / (time.perf_counter() - start)
-    vector.close()
-    return rate
+    """Total steps/s of two fast environments stepping at the same time in two worker processes."""
+    with multiprocessing.get_context("spawn").Pool(2) as pool:
+        return float(sum(pool.map(_fast_rate, [name, name])))
 
 
 def main() -> None:

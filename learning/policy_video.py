@@ -63,9 +63,9 @@ def run_policy(run: PolicyRun, out: Path) -> tuple[Path, dict]:
     family = metadata.get("family", "convex")
     options = {"episode_steps": run.episode_steps} if run.episode_steps else {}
     env = make_ari_env(run.env, fidelity="physics", family=family, people_dt_s=VIDEO_PEOPLE_DT_S, **options)
-    if env.observation_space.shape[0] != agent._shape[0]:
+    if env.observation_space.shape[0] != agent.observations:
         raise CheckpointError(
-            f"checkpoint {run.checkpoint} expects {agent._shape[0]} observations, {run.env} gives "
+            f"checkpoint {run.checkpoint} expects {agent.observations} observations, {run.env} gives "
             f"{env.observation_space.shape[0]}"
         )
     task = parse_task_spec(run.task or f"{family}-seed:0", len(env.components))

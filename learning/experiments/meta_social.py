@@ -122,6 +122,41 @@ def _job(args: tuple) -> tuple[str, str, int, dict]:
     return _sac_job(args[1:]) if args[0] == "sac" else _pearl_job(args[1:])
 
 
+def reference_returns(name: str, meta: MetaConfig, seed: int = 0) -> dict[str, float]:
+    """Mean return over the test tasks of scripted references: ARI still, random actions, and for
+    navigation a go-to-goal controller (turn toward the goal, drive at full speed when facing it)."""
+    env_name, family = EXPERIMENTS[name][:2]
+    env = make_ari_env(env_name, family=family)
+    rng = np.random.default_rng(seed)
+
+    def still(_: np.ndarray) -> np.ndarray:
+        return np.zeros(2)
+
+    def random(_: np.ndarray) -> np.ndarray:
+        return rng.uniform(-1, 1, 2)
+
+    def go_to_goal(_: np.ndarray) -> np.ndarray:
+        x, y, yaw = env.twin.robot_pose()
+        bearing = np.angle(np.exp(1j * (np.arctan2(env.goal[1] - y, env.goal[0] - x) - yaw)))
+        return np.array([np.clip(2.0 * bearing, -1, 1), max(0.0, np.cos(bearing)) ** 4])
+
+    policies = {"still": still, "random": random, **({"go_to_goal": go_to_goal} if env_name == "social-nav" else {})}
+    returns = {}
+    for label, policy in policies.items():
+        env.reset(seed=seed)
+        totals = []
+        for task in experiment_tasks(name, meta)[1]:
+            env.set_task(task)
+            obs, _ = env.reset()
+            total, done = 0.0, False
+            while not done:
+                obs, reward, terminated, truncated, _ = env.step(policy(obs))
+                total, done = total + reward, terminated or truncated
+            totals.append(total)
+        returns[label] = float(np.mean(totals))
+    return returns
+
+
 def summarise(runs: dict) -> dict:
     """Per method: final adapted return mean and std over seeds; SAC-200 mean; fidelity gap; collapse."""
     summary = {}
@@ -154,6 +189,8 @@ def main() -> None:
     parser.add_argument("--seeds", help="comma-separated seeds")
     parser.add_argument("--workers", type=int)
     parser.add_argument("--out", type=Path, default=Path("results/meta_social"))
+    parser.add_argument("--references-only", action="store_true", help="only the scripted reference returns")
+    parser.add_argument("--replot", action="store_true", help="redraw the plots from the results.json files")
     args = parser.parse_args()
     config = resolve_config(
         SocialMetaConfig,
@@ -169,6 +206,17 @@ def main() -> None:
         config, meta=dataclasses.replace(config.meta, **{k: v for k, v in meta_overrides.items() if v is not None})
     )
     config.validate()
+    if args.references_only or args.replot:
+        for name in config.experiments:
+            folder = args.out / name
+            if args.references_only:
+                with atomic_output(folder / "references.json") as tmp:
+                    tmp.write_text(json.dumps(reference_returns(name, _meta(config, name)), indent=2))
+            results = json.loads((folder / "results.json").read_text()) if args.replot else None
+            if results is not None:
+                plot_curves(name, results["runs"], _references(folder), folder / "meta_test.png")
+                plot_collapse(name, results["summary"], folder / "collapse.png")
+        return
     args.out.mkdir(parents=True, exist_ok=True)
     with atomic_output(args.out / "config.json") as tmp:
         tmp.write_text(json.dumps(dataclasses.asdict(config), indent=2))
@@ -188,18 +236,28 @@ def main() -> None:
     for name in config.experiments:
         folder = args.out / name
         folder.mkdir(parents=True, exist_ok=True)
+        with atomic_output(folder / "references.json") as tmp:
+            tmp.write_text(json.dumps(reference_returns(name, _meta(config, name)), indent=2))
         summary = summarise(runs[name])
         with atomic_output(folder / "results.json") as tmp:
             tmp.write_text(json.dumps({"summary": summary, "command": command, "runs": runs[name]}, indent=2))
-        plot_curves(name, runs[name], folder / "meta_test.png")
+        plot_curves(name, runs[name], _references(folder), folder / "meta_test.png")
         plot_collapse(name, summary, folder / "collapse.png")
         for method, values in summary.items():
             print(f"{name:12s} {method:8s} return {values['return_mean']:9.2f} +- {values['return_std']:.2f}")
 
 
-def plot_curves(name: str, runs: dict, path: Path) -> None:
-    """Test-task return (after 200 exploration steps) against meta-training steps: mean and std over seeds."""
+def _references(folder: Path) -> dict[str, float]:
+    path = folder / "references.json"
+    return json.loads(path.read_text()) if path.is_file() else {}
+
+
+def plot_curves(name: str, runs: dict, references: dict[str, float], path: Path) -> None:
+    """Test-task return (after 200 exploration steps) against meta-training steps: mean and std over seeds,
+    SAC-200 and the scripted references as horizontal lines."""
     fig, ax = new_axes(7, 4)
+    for (label, value), colour in zip(references.items(), ("0.4", "0.65", "tab:purple")):
+        ax.axhline(value, color=colour, ls=":", label=f"{label.replace('_', ' ')} ({value:.1f})")
     for method, seeds in runs.items():
         if method == "sac_200":
             value = np.mean([r["mean_return"] for r in seeds.values()])
@@ -211,7 +269,7 @@ def plot_curves(name: str, runs: dict, path: Path) -> None:
         ax.plot(steps, mean, color=COLOURS[method], label=f"{LABELS[method]} ({len(seeds)} seeds)")
         ax.fill_between(steps, mean - std, mean + std, color=COLOURS[method], alpha=0.2)
     ax.set_xlabel("meta-training environment steps")
-    ax.set_ylabel("meta-test return (20 held-out tasks)")
+    ax.set_ylabel("meta-test return (held-out tasks)")
     ax.set_title(f"{name}: return after 200 exploration steps")
     ax.legend(fontsize=8)
     save_figure(fig, path)

@@ -126,6 +126,7 @@ class PEARL:
         self.actor_optimizer = torch.optim.Adam(self.actor.parameters(), lr=c.learning_rate)
         self.alpha_optimizer = torch.optim.Adam([self.log_alpha], lr=c.learning_rate)
         self.latent = c.latent
+        self.observations = observations  # the observation size it was built for
         self._shape = [observations, actions, c.latent, c.rbf_units]
         self.updates = 0
 

@@ -18,6 +18,8 @@ from dataclasses import dataclass
 import numpy as np
 from dm_control import mjcf
 
+from sim.people.vector_math import clamp
+
 # Segment lengths and widths as fractions of height (Drillis and Contini 1966).
 PELVIS_HEIGHT = 0.530
 SHOULDER_HEIGHT = 0.818
@@ -237,7 +239,7 @@ def pose_segments(heights: np.ndarray, builds: np.ndarray, state: CrowdPose) -> 
     """World positions (N, 16, 3) [m] and rotations (N, 16, 3, 3) of every segment body, in SEGMENTS order."""
     h = np.asarray(heights, float)[:, None]  # (N, 1) to scale vectors (N, 3)
     n = len(heights)
-    walk = np.clip(state.speed / 1.3, 0.0, 1.0)
+    walk = clamp(state.speed / 1.3, 0.0, 1.0)
     base = _rot(2, state.heading)
 
     def apply(rotation: np.ndarray, vectors: np.ndarray) -> np.ndarray:

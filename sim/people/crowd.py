@@ -23,8 +23,8 @@ from sim.people.social_force import (
     limit_speed,
     obstacle_forces,
     people_forces,
-    row_norms,
 )
+from sim.people.vector_math import clamp, row_norms
 
 UTTERANCES = (
     "Good morning, I have an appointment at ten.",
@@ -63,7 +63,7 @@ class Rectangle:
         c, s = np.cos(self.yaw), np.sin(self.yaw)
         rotation = np.array([[c, -s], [s, c]])
         local = (points - self.centre) @ rotation
-        clamped = np.clip(local, -np.asarray(self.half_size), np.asarray(self.half_size))
+        clamped = clamp(local, -np.asarray(self.half_size), np.asarray(self.half_size))
         return clamped @ rotation.T + self.centre
 
     def contains(self, points: np.ndarray, margin: float = 0.0) -> np.ndarray:
@@ -76,7 +76,7 @@ class Rectangle:
         rotation = np.array([[c, -s], [s, c]])
         half = np.asarray(self.half_size)
         local = (points - self.centre) @ rotation
-        clamped = np.clip(local, -half, half)
+        clamped = clamp(local, -half, half)
         away = local - clamped
         distance = row_norms(away)
         outside_near = (distance > 1e-12) & (distance < radius)
@@ -103,7 +103,7 @@ class RectangleSet:
     def closest_points(self, points: np.ndarray) -> np.ndarray:
         """Closest point of every rectangle to every point: (N, M, 2) for points (N, 2)."""
         local = np.einsum("nmk,mkj->nmj", points[:, None, :] - self.centres[None], self.rotations)
-        clamped = np.clip(local, -self.half[None], self.half[None])
+        clamped = clamp(local, -self.half[None], self.half[None])
         return np.einsum("nmj,mkj->nmk", clamped, self.rotations) + self.centres[None]
 
     def push_out(self, points: np.ndarray, radius: float) -> np.ndarray:
@@ -362,7 +362,7 @@ class Crowd:
         np.fill_diagonal(distance, np.inf)
         overlap = np.maximum(2 * r - distance, 0.0)  # each of a pair moves half the overlap apart
         positions = positions + np.sum((overlap / 2 / np.maximum(distance, 1e-9))[..., None] * away, axis=1)
-        return np.clip(obstacles.push_out(positions, r), r, self.room - r)
+        return clamp(obstacles.push_out(positions, r), r, self.room - r)
 
     def _update_heading(self, dt_s: float) -> None:
         speed = row_norms(self.velocity)
@@ -373,7 +373,7 @@ class Crowd:
                 to_centre = self.groups[g].centre - self.position[person]
                 target[person] = np.arctan2(to_centre[1], to_centre[0])
         turn = np.angle(np.exp(1j * (target - self.heading)))
-        self.heading = self.heading + np.clip(turn, -3.0 * dt_s, 3.0 * dt_s)  # at most 3 rad/s
+        self.heading = self.heading + clamp(turn, -3.0 * dt_s, 3.0 * dt_s)  # at most 3 rad/s
 
     def _update_attention(self, dt_s: float, robot_xy: np.ndarray | None) -> None:
         """Heads turn (at most 4 rad/s, within +-70 deg of the body) to the speaker, or the near robot."""
@@ -388,5 +388,5 @@ class Crowd:
         direction = look_at - self.position
         bearing = np.arctan2(direction[:, 1], direction[:, 0])
         target_yaw = np.where(np.isnan(bearing), 0.0, np.angle(np.exp(1j * (bearing - self.heading))))
-        target_yaw = np.clip(target_yaw, -np.radians(70), np.radians(70))
-        self.head_yaw += np.clip(target_yaw - self.head_yaw, -4.0 * dt_s, 4.0 * dt_s)
+        target_yaw = clamp(target_yaw, -np.radians(70), np.radians(70))
+        self.head_yaw += clamp(target_yaw - self.head_yaw, -4.0 * dt_s, 4.0 * dt_s)

@@ -13,6 +13,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from sim.people.vector_math import clamp, row_norms
+
 
 @dataclass(frozen=True, kw_only=True)
 class SocialForceParameters:
@@ -28,11 +30,6 @@ class SocialForceParameters:
     behind_weight: float = 0.5  # c
     max_speed_factor: float = 1.3
     body_radius_m: float = 0.2  # a person's footprint, for keeping clear of obstacles (our choice)
-
-
-def row_norms(vectors: np.ndarray) -> np.ndarray:
-    """Euclidean norms over the last axis (...,) of vectors (..., D); faster than np.linalg.norm on small arrays."""
-    return np.sqrt(np.einsum("...i,...i->...", vectors, vectors))
 
 
 def _fov_weight(direction: np.ndarray, force: np.ndarray, p: SocialForceParameters) -> np.ndarray:
@@ -90,7 +87,7 @@ def goal_forces(
     """(v0 e - v) / tau toward each goal (N, 2); a person within 0.5 m of the goal slows down to it."""
     to_goal = goals - positions
     distance = row_norms(to_goal)
-    speed = desired_speed * np.clip(distance / 0.5, 0.0, 1.0)
+    speed = desired_speed * clamp(distance / 0.5, 0.0, 1.0)
     desired = to_goal / np.maximum(distance, 1e-9)[:, None] * speed[:, None]
     return (desired - velocities) / p.relaxation_time_s
 
