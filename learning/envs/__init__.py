@@ -9,11 +9,16 @@ register(id="AriGaze-v0", entry_point=ARI_ENVS["gaze"], max_episode_steps=200)
 register(id="AriSocialNav-v0", entry_point=ARI_ENVS["social-nav"], max_episode_steps=200)
 
 
-def make_ari_env(name: str, **options):
-    """The unwrapped ARI environment `name` ("gaze" or "social-nav"); options override its config fields."""
+def ari_env_class(name: str) -> type:
+    """The class of ARI environment `name` ("gaze" or "social-nav"), e.g. for its `components`."""
     import importlib
 
     if name not in ARI_ENVS:
         raise ValueError(f"unknown environment '{name}'; valid: {', '.join(ARI_ENVS)}")
     module, cls = ARI_ENVS[name].split(":")
-    return getattr(importlib.import_module(module), cls)(**options)
+    return getattr(importlib.import_module(module), cls)
+
+
+def make_ari_env(name: str, **options):
+    """The unwrapped ARI environment `name`; options override its config fields."""
+    return ari_env_class(name)(**options)

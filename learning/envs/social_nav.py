@@ -106,19 +106,19 @@ class AriSocialNavEnv(TwinEnv):
         truncated = self._tick()
         pose = self.twin.robot_pose()
         crowd = self.twin.crowd
-        footprint = footprint_at(tuple(pose))
+        if self.recorder is None:
+            raise RuntimeError("AriSocialNav-v0: call reset() before step()")
+        distances = distances_to_robot(footprint_at(tuple(pose)), crowd.position)
         components = social_reward_components(
             pose,
             self.twin.base_twist().linear_m_s,
             self.goal,
-            footprint,
             crowd.position,
+            distances,
             crowd.heading,
             self.config.rewards,
         )
-        if self.recorder is None:
-            raise RuntimeError("AriSocialNav-v0: call reset() before step()")
-        self.recorder.add(pose[:2], distances_to_robot(footprint, crowd.position))
+        self.recorder.add(pose[:2], distances)
         info: dict = {"reward_components": dict(zip(COMPONENTS, components.tolist()))}
         if truncated:
             info["metrics"] = self.recorder.metrics()

@@ -50,16 +50,17 @@ def social_reward_components(
     robot_pose: np.ndarray,
     robot_speed_m_s: float,
     goal_xy: np.ndarray,
-    footprint: Rectangle,
     people_xy: np.ndarray,
+    distances_m: np.ndarray,
     people_heading_rad: np.ndarray,
     p: SocialRewardParameters,
 ) -> np.ndarray:
-    """(R_g, R_c, R_s, R_a, R_v) for one instant; robot pose (x, y, yaw), people (N, 2) and (N,)."""
+    """(R_g, R_c, R_s, R_a, R_v) for one instant; robot pose (x, y, yaw), people (N, 2), their distances to
+    ARI's footprint (N,) [m] (`distances_to_robot`) and headings (N,)."""
     r_g = 1.0 - float(np.hypot(*(robot_pose[:2] - goal_xy))) / p.goal_normaliser_m
     if len(people_xy) == 0:
         return np.array([r_g, 0.0, 1.0, 1.0, 0.0])
-    d = distances_to_robot(footprint, people_xy)
+    d = distances_m
     r_c = -1.0 if (d < p.collision_m).any() else 0.0
     r_s = min(1.0, float(np.min(d / p.social_m - 1.0)))
     facing = np.stack([np.cos(people_heading_rad), np.sin(people_heading_rad)], -1)

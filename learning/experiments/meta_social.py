@@ -22,7 +22,7 @@ from pathlib import Path
 import numpy as np
 from tqdm import tqdm
 
-from learning.envs import make_ari_env
+from learning.envs import ari_env_class, make_ari_env
 from learning.envs.reward_families import sample_tasks
 from learning.experiments import meta_rl
 from learning.experiments.configs import resolve_config
@@ -78,7 +78,7 @@ class SocialMetaConfig:
 def experiment_tasks(name: str, meta: MetaConfig) -> tuple[list, list]:
     """Meta-training and meta-test tasks of an experiment, each from its own fixed seed."""
     env_name, family = EXPERIMENTS[name][:2]
-    components = len(make_ari_env(env_name).components)
+    components = len(ari_env_class(env_name).components)
     train = sample_tasks(family, np.random.default_rng(1000), components, meta.train_tasks)
     test = sample_tasks(family, np.random.default_rng(2000), components, meta.test_tasks)
     return train, test
@@ -141,11 +141,12 @@ def reference_returns(name: str, meta: MetaConfig, seed: int = 0) -> dict[str, f
         return np.array([np.clip(2.0 * bearing, -1, 1), max(0.0, np.cos(bearing)) ** 4])
 
     policies = {"still": still, "random": random, **({"go_to_goal": go_to_goal} if env_name == "social-nav" else {})}
+    tasks = experiment_tasks(name, meta)[1]
     returns = {}
     for label, policy in policies.items():
         env.reset(seed=seed)
         totals = []
-        for task in experiment_tasks(name, meta)[1]:
+        for task in tasks:
             env.set_task(task)
             obs, _ = env.reset()
             total, done = 0.0, False

@@ -43,7 +43,6 @@ def test_contract_check_env_spaces_and_components(env_id):
 def test_same_seed_same_trajectory_reset_randomises_no_shared_memory(env_id):
     def rollout(seed: int) -> np.ndarray:
         env = gym.make(env_id)
-        env.reset(seed=seed)
         env.action_space.seed(seed)
         observations = [env.reset(seed=seed)[0]]
         for _ in range(20):

@@ -18,6 +18,10 @@ from sim.world import footprint_at
 P = SocialRewardParameters()
 
 
+def _distances(robot: np.ndarray, people: np.ndarray) -> np.ndarray:
+    return distances_to_robot(footprint_at(tuple(robot)), people)
+
+
 def test_gaze_components_match_eqs_5_23_to_5_25():
     in_view = np.array([True, True, False, True])
     speaking = np.array([False, True, True, False])
@@ -39,7 +43,7 @@ def test_social_components_facing_person_ahead():
     person = np.array([[7.0, 5.0]])
     goal = np.array([1.0, 5.0])
     r_g, r_c, r_s, r_a, r_v = social_reward_components(
-        robot, 0.5, goal, footprint_at(tuple(robot)), person, np.array([np.pi]), P
+        robot, 0.5, goal, person, _distances(robot, person), np.array([np.pi]), P
     )
     d = 7.0 - 5.16
     assert r_g == pytest.approx(1 - 4.0 / P.goal_normaliser_m)
@@ -54,7 +58,7 @@ def test_social_components_person_walking_away_and_close():
     people = np.array([[5.3, 5.0], [5.0, 8.0]])  # the first inside the collision distance, ahead of the robot
     heading = np.array([0.0, np.pi / 2])  # the first walks away (+x): the robot is behind them
     _, r_c, r_s, r_a, r_v = social_reward_components(
-        robot, 1.0, np.array([1.0, 5.0]), footprint_at(tuple(robot)), people, heading, P
+        robot, 1.0, np.array([1.0, 5.0]), people, _distances(robot, people), heading, P
     )
     d_near = 5.3 - 5.16
     assert r_c == -1.0
@@ -64,8 +68,9 @@ def test_social_components_person_walking_away_and_close():
     assert r_v == 0.0  # nobody sees the robot
     th = P.visibility_rad
     theta = np.pi / 2  # a person beside the robot, facing it from the left: theta_ir = 0, theta_ri = pi / 2
+    beside = np.array([[5.0, 8.0]])
     _, _, _, r_a, r_v = social_reward_components(
-        robot, 0.0, np.array([1.0, 5.0]), footprint_at(tuple(robot)), np.array([[5.0, 8.0]]), np.array([-theta]), P
+        robot, 0.0, np.array([1.0, 5.0]), beside, _distances(robot, beside), np.array([-theta]), P
     )
     assert r_a == pytest.approx(1.0 * (1 - theta / (np.pi / 2)))
     assert r_v == pytest.approx(-1.0 * (1 - 0.0 / th))
