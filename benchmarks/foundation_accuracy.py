@@ -10,12 +10,11 @@ import os
 os.environ.setdefault("MUJOCO_GL", "egl")
 
 import numpy as np
-
-from controllers.ari import AriController
-from controllers.play_motion import load_motions
-from sim.motion_library import default_motions_path
-from sim.robot import load_model
-from sim.simulation import Simulation
+from ari_twin.controllers.ari import AriController
+from ari_twin.controllers.play_motion import load_motions
+from ari_twin.sim.motion_library import default_motions_path
+from ari_twin.sim.robot import load_model
+from ari_twin.sim.simulation import Simulation
 
 
 def run(controller: AriController, seconds: float, v: float = 0.0, w: float = 0.0) -> None:

@@ -14,18 +14,17 @@ import time
 os.environ.setdefault("MUJOCO_GL", "egl")
 
 import numpy as np
-
-from controllers.play_motion import load_motions
-from gesture_retarget.ari_skeleton import RETARGET_JOINTS
-from gesture_retarget.ik import RetargetIK
-from gesture_retarget.limit_check import check_trajectory, motion_trajectory
-from gesture_retarget.pose_format import POSE_FPS, PoseSequence
-from gesture_retarget.retarget import retarget
-from gesture_retarget.smoothing import smooth_frames
-from models import ari_v1
-from sim.atomic import atomic_output
-from sim.motion_library import pal_motions_path
-from sim.robot import load_model
+from ari_twin.base.atomic import atomic_output
+from ari_twin.controllers.play_motion import load_motions
+from ari_twin.gesture_retarget.ari_skeleton import RETARGET_JOINTS
+from ari_twin.gesture_retarget.ik import RetargetIK
+from ari_twin.gesture_retarget.limit_check import check_trajectory, motion_trajectory
+from ari_twin.gesture_retarget.pose_format import POSE_FPS, PoseSequence
+from ari_twin.gesture_retarget.retarget import retarget
+from ari_twin.gesture_retarget.smoothing import smooth_frames
+from ari_twin.models import ari_v1
+from ari_twin.sim.motion_library import pal_motions_path
+from ari_twin.sim.robot import load_model
 
 RESULTS = "results/gesture_retarget_roundtrip.json"
 RANDOM_TRAJECTORIES = 10

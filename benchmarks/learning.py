@@ -10,11 +10,10 @@ import time
 import gymnasium as gym
 import numpy as np
 import torch
-
-from learning.envs.racer import RacerEnv, RacerTask
-from learning.rl.pearl import PEARL, PEARLConfig
-from learning.rl.sac import SAC, SACConfig
-from learning.rl.successor import SFRQLAgent, TransferConfig
+from ari_twin.learning.envs.racer import RacerEnv, RacerTask
+from ari_twin.learning.rl.pearl import PEARL, PEARLConfig
+from ari_twin.learning.rl.sac import SAC, SACConfig
+from ari_twin.learning.rl.successor import SFRQLAgent, TransferConfig
 
 UPDATES = 300
 

@@ -19,17 +19,16 @@ import mujoco
 import numpy as np
 import pinocchio as pin
 import ruckig
-
-from controllers.ari import AriController
-from controllers.limits import JointLimits
-from controllers.play_motion import load_motions
-from controllers.trajectory import JointTrajectoryController
-from models import SCENE_XML, ari_v1
-from sim.kinematics import build_pinocchio_model, pinocchio_configuration
-from sim.motion_library import default_motions_path
-from sim.robot import load_model, reset_to_home
-from sim.simulation import Simulation
-from sim.video import OffscreenRenderer
+from ari_twin.controllers.ari import AriController
+from ari_twin.controllers.limits import JointLimits
+from ari_twin.controllers.play_motion import load_motions
+from ari_twin.controllers.trajectory import JointTrajectoryController
+from ari_twin.models import SCENE_XML, ari_v1
+from ari_twin.sim.kinematics import build_pinocchio_model, pinocchio_configuration
+from ari_twin.sim.motion_library import default_motions_path
+from ari_twin.sim.robot import load_model, reset_to_home
+from ari_twin.sim.simulation import Simulation
+from ari_twin.sim.video import OffscreenRenderer
 
 REPEATS = 5
 

@@ -12,8 +12,7 @@ import statistics
 import time
 
 import numpy as np
-
-from learning.envs import make_ari_env
+from ari_twin.learning.envs import make_ari_env
 
 STEPS = {"fast": 2000, "physics": 200}
 ENVS = ("gaze", "social-nav")

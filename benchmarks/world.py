@@ -19,11 +19,10 @@ import time
 from pathlib import Path
 
 import cv2
-
-from controllers.ari import AriController
-from sim.cameras import _FACES, FisheyeCamera
-from sim.ground_truth import PeopleIndex, people_truth
-from sim.world import ROBOT_PREFIX, World, WorldConfig
+from ari_twin.controllers.ari import AriController
+from ari_twin.sim.cameras import _FACES, FisheyeCamera
+from ari_twin.sim.ground_truth import PeopleIndex, people_truth
+from ari_twin.sim.world import ROBOT_PREFIX, World, WorldConfig
 
 
 def real_time_factor(world: World, step, seconds: float = 10.0, repeats: int = 3) -> float:
@@ -75,7 +74,7 @@ def video_memory_mb(seconds: float) -> tuple[float, float]:
             [
                 sys.executable,
                 "-m",
-                "sim.cli",
+                "ari_twin.cli.main",
                 "render",
                 "--seconds",
                 str(seconds),

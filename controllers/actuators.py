@@ -4,9 +4,8 @@ from __future__ import annotations
 
 import mujoco
 import numpy as np
-
-from controllers.limits import JointLimits, LimitGuard, safe_wheel_velocities
-from sim.robot import AriIndex
+from ari_twin.controllers.limits import JointLimits, LimitGuard, safe_wheel_velocities
+from ari_twin.sim.robot import AriIndex
 
 
 class AriActuators:

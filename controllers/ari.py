@@ -3,17 +3,16 @@
 from __future__ import annotations
 
 import numpy as np
-
-from controllers.actuators import AriActuators
-from controllers.diff_drive import DiffDriveController, WheelOdometry
-from controllers.head import HeadController
-from controllers.joint_trajectory import JointTrajectory
-from controllers.limits import JointLimits
-from controllers.play_motion import Motion, MotionPlayer
-from controllers.trajectory import JointTrajectoryController
-from models.ari_v1 import ARM_LEFT_JOINTS, ARM_RIGHT_JOINTS, HAND_JOINTS, HEAD_JOINTS
-from sim.errors import ConfigError
-from sim.simulation import Simulation
+from ari_twin.base.errors import ConfigError
+from ari_twin.controllers.actuators import AriActuators
+from ari_twin.controllers.diff_drive import DiffDriveController, WheelOdometry
+from ari_twin.controllers.head import HeadController
+from ari_twin.controllers.joint_trajectory import JointTrajectory
+from ari_twin.controllers.limits import JointLimits
+from ari_twin.controllers.play_motion import Motion, MotionPlayer
+from ari_twin.controllers.trajectory import JointTrajectoryController
+from ari_twin.models.ari_v1 import ARM_LEFT_JOINTS, ARM_RIGHT_JOINTS, HAND_JOINTS, HEAD_JOINTS
+from ari_twin.sim.simulation import Simulation
 
 ARM_GROUP = ARM_LEFT_JOINTS + ARM_RIGHT_JOINTS + HAND_JOINTS
 

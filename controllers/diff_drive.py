@@ -5,8 +5,7 @@ from __future__ import annotations
 from typing import NamedTuple
 
 import numpy as np
-
-from models.ari_v1 import (
+from ari_twin.models.ari_v1 import (
     BASE_ANGULAR_ACCELERATION_MAX_RAD_S2,
     BASE_ANGULAR_VELOCITY_MAX_RAD_S,
     BASE_LINEAR_ACCELERATION_MAX_M_S2,

@@ -3,8 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
-
-from controllers.trajectory import JointTrajectoryController
+from ari_twin.controllers.trajectory import JointTrajectoryController
 
 
 class HeadController:

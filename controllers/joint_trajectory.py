@@ -6,9 +6,8 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-
-from sim.atomic import atomic_output
-from sim.errors import MotionFileError
+from ari_twin.base.atomic import atomic_output
+from ari_twin.base.errors import MotionFileError
 
 
 @dataclass(frozen=True)

@@ -7,8 +7,8 @@ from dataclasses import dataclass
 
 import mujoco
 import numpy as np
-
-from models.ari_v1 import (
+from ari_twin.base.errors import ConfigError, ModelError
+from ari_twin.models.ari_v1 import (
     ACCELERATION_LIMIT_RAD_S2,
     JERK_LIMIT_RAD_S3,
     JOINT_LIMITS,
@@ -16,7 +16,6 @@ from models.ari_v1 import (
     WHEEL_VELOCITY_MAX_RAD_S,
     joint_family,
 )
-from sim.errors import ConfigError, ModelError
 
 
 @dataclass(frozen=True)

@@ -11,11 +11,10 @@ from pathlib import Path
 
 import numpy as np
 import yaml
-
-from controllers.limits import JointLimits
-from controllers.trajectory import JointTrajectoryController
-from models.ari_v1 import JOINT_LIMITS
-from sim.errors import MotionFileError
+from ari_twin.base.errors import MotionFileError
+from ari_twin.controllers.limits import JointLimits
+from ari_twin.controllers.trajectory import JointTrajectoryController
+from ari_twin.models.ari_v1 import JOINT_LIMITS
 
 
 @dataclass(frozen=True)

@@ -11,10 +11,9 @@ from typing import NamedTuple
 
 import numpy as np
 import ruckig
-
-from controllers.limits import JointLimits
-from models.ari_v1 import TRAJECTORY_VELOCITY_FRACTION
-from sim.errors import AriTwinError
+from ari_twin.base.errors import AriTwinError
+from ari_twin.controllers.limits import JointLimits
+from ari_twin.models.ari_v1 import TRAJECTORY_VELOCITY_FRACTION
 
 _EXTREMA_TOLERANCE_RAD = 1e-9  # round-off in ruckig's planned extrema
 _AT_REST_RAD_S = 1e-6  # slower than this counts as standing still

@@ -13,10 +13,9 @@ from __future__ import annotations
 import mujoco
 import numpy as np
 import pinocchio as pin
-
-from gesture_retarget.pose_format import BONES
-from models.ari_v1 import ARM_LEFT_JOINTS, ARM_RIGHT_JOINTS, HEAD_JOINTS, HOME_POSITIONS_RAD
-from sim.kinematics import build_pinocchio_model
+from ari_twin.gesture_retarget.pose_format import BONES
+from ari_twin.models.ari_v1 import ARM_LEFT_JOINTS, ARM_RIGHT_JOINTS, HEAD_JOINTS, HOME_POSITIONS_RAD
+from ari_twin.sim.kinematics import build_pinocchio_model
 
 RETARGET_JOINTS = ARM_LEFT_JOINTS + ARM_RIGHT_JOINTS + HEAD_JOINTS  # PAL's motion order
 # Person axes (x right, y down, z forward) to ARI's base_footprint (x forward, y left, z up): rows are ARI's axes.

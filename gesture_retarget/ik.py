@@ -17,11 +17,10 @@ from typing import NamedTuple
 
 import mujoco
 import numpy as np
-
-from controllers.limits import JointLimits
-from gesture_retarget.ari_skeleton import R_ARI_PERSON, RETARGET_JOINTS, AriSkeleton
-from gesture_retarget.box_qp import solve_box_qp
-from gesture_retarget.pose_format import BONES
+from ari_twin.controllers.limits import JointLimits
+from ari_twin.gesture_retarget.ari_skeleton import R_ARI_PERSON, RETARGET_JOINTS, AriSkeleton
+from ari_twin.gesture_retarget.box_qp import solve_box_qp
+from ari_twin.gesture_retarget.pose_format import BONES
 
 MATCHED_BONES = (1, 2, 4, 5, 7, 8)  # indices into BONES
 _BOUND_TOLERANCE = 1e-9

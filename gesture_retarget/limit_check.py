@@ -13,11 +13,10 @@ from pathlib import Path
 from typing import NamedTuple
 
 import numpy as np
-
-from controllers.joint_trajectory import JointTrajectory, load_trajectory
-from controllers.limits import JointLimits
-from controllers.play_motion import Motion, load_motions, waypoint_velocities
-from sim.errors import MotionFileError
+from ari_twin.base.errors import MotionFileError
+from ari_twin.controllers.joint_trajectory import JointTrajectory, load_trajectory
+from ari_twin.controllers.limits import JointLimits
+from ari_twin.controllers.play_motion import Motion, load_motions, waypoint_velocities
 
 QUANTITIES = ("position", "velocity", "acceleration", "jerk")
 UNITS = {"position": "rad", "velocity": "rad/s", "acceleration": "rad/s^2", "jerk": "rad/s^3"}

@@ -12,9 +12,8 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-
-from sim.atomic import atomic_output
-from sim.errors import AriTwinError
+from ari_twin.base.atomic import atomic_output
+from ari_twin.base.errors import AriTwinError
 
 JOINT_NAMES = (
     "spine",

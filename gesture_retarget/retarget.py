@@ -6,12 +6,11 @@ from dataclasses import dataclass
 
 import mujoco
 import numpy as np
+from ari_twin.controllers.joint_trajectory import JointTrajectory
+from ari_twin.gesture_retarget.ik import IKSettings, RetargetIK
+from ari_twin.gesture_retarget.pose_format import PoseSequence
+from ari_twin.gesture_retarget.smoothing import smooth_frames
 from tqdm import tqdm
-
-from controllers.joint_trajectory import JointTrajectory
-from gesture_retarget.ik import IKSettings, RetargetIK
-from gesture_retarget.pose_format import PoseSequence
-from gesture_retarget.smoothing import smooth_frames
 
 
 @dataclass(frozen=True)

@@ -11,11 +11,10 @@ by the foundation's trajectory controller (soft-limit clamp, checked plan extrem
 from __future__ import annotations
 
 import numpy as np
-
-from controllers.joint_trajectory import JointTrajectory
-from controllers.limits import JointLimits
-from controllers.trajectory import JointTrajectoryController
-from sim.errors import ConfigError
+from ari_twin.base.errors import ConfigError
+from ari_twin.controllers.joint_trajectory import JointTrajectory
+from ari_twin.controllers.limits import JointLimits
+from ari_twin.controllers.trajectory import JointTrajectoryController
 
 SMOOTHING_RATE_HZ = 150.0
 

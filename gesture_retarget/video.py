@@ -6,14 +6,13 @@ from pathlib import Path
 
 import cv2
 import numpy as np
-
-from controllers.ari import AriController
-from controllers.joint_trajectory import JointTrajectory
-from gesture_retarget.pose_format import BONES, PoseSequence, directions_to_positions
-from models import SCENE_XML
-from sim.robot import load_model
-from sim.simulation import Simulation
-from sim.video import OffscreenRenderer, write_video
+from ari_twin.controllers.ari import AriController
+from ari_twin.controllers.joint_trajectory import JointTrajectory
+from ari_twin.gesture_retarget.pose_format import BONES, PoseSequence, directions_to_positions
+from ari_twin.models import SCENE_XML
+from ari_twin.sim.robot import load_model
+from ari_twin.sim.simulation import Simulation
+from ari_twin.sim.video import OffscreenRenderer, write_video
 
 _LEFT, _RIGHT, _CENTRE = (200, 90, 30), (30, 90, 200), (60, 60, 60)  # RGB: left arm orange, right arm blue
 _VIEW_YAW_RAD = np.radians(20.0)  # the skeleton seen slightly from its left, like the camera sees ARI

@@ -12,9 +12,8 @@ import io
 from pathlib import Path
 
 import numpy as np
-
-from models import ARI_MJCF_DIR
-from models.ari_v1 import BODY_SECTIONS_M
+from ari_twin.models import ARI_MJCF_DIR
+from ari_twin.models.ari_v1 import BODY_SECTIONS_M
 
 SHELL_OBJ = ARI_MJCF_DIR / "assets" / "body_shell.obj"
 RING_POINTS = 48

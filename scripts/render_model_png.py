@@ -7,11 +7,10 @@ os.environ.setdefault("MUJOCO_GL", "egl")
 import imageio.v2 as imageio
 import mujoco
 import numpy as np
-
-from models import ARI_MJCF_DIR
-from sim.atomic import atomic_output
-from sim.robot import load_model, reset_to_home
-from sim.video import OffscreenRenderer
+from ari_twin.base.atomic import atomic_output
+from ari_twin.models import ARI_MJCF_DIR
+from ari_twin.sim.robot import load_model, reset_to_home
+from ari_twin.sim.video import OffscreenRenderer
 
 model = load_model()
 data = mujoco.MjData(model)

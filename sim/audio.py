@@ -15,8 +15,7 @@ from dataclasses import dataclass
 from typing import NamedTuple
 
 import numpy as np
-
-from sim.errors import ConfigError
+from ari_twin.base.errors import ConfigError
 
 # torso_mic_front_link in base_link (fact table), plus base_link's 0.125 m above base_footprint.
 MIC_IN_BASE_FOOTPRINT_M = (-0.12173, 0.0, 0.80332 + 0.125)

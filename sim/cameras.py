@@ -18,15 +18,14 @@ face a little wider than 90 deg so interpolation never reaches a face border, an
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import NamedTuple
+from typing import NamedTuple, Protocol
 
 import cv2
 import mujoco
 import numpy as np
-
-from models.ari_v1 import FISHEYE_HORIZONTAL_FOV_RAD, FISHEYE_IMAGE_PX
-from sim.errors import ConfigError
-from sim.render_quality import named, prepare_model, set_scene_quality
+from ari_twin.base.errors import ConfigError
+from ari_twin.models.ari_v1 import FISHEYE_HORIZONTAL_FOV_RAD, FISHEYE_IMAGE_PX
+from ari_twin.sim.render_quality import named, prepare_model, set_scene_quality
 
 TAN_QUARTER_COEFFICIENTS = (1 / 48, 1 / 1920, 17 / 1290240, 31 / 92897280)
 _FACE_PAD = 1.04  # faces span tan = +-1.04 (92.2 deg): room for bilinear sampling at the seams
@@ -112,13 +111,44 @@ def _undistorted_angle(theta_d: np.ndarray, k: tuple[float, ...]) -> np.ndarray:
     return theta
 
 
-class FisheyeFrames(NamedTuple):
+class CameraFrames(NamedTuple):
     """One fisheye exposure: colour (H, W, 3) uint8, radial depth (H, W) float32 [m] or None,
     geom ids (H, W) int32 (-1 where no geom) or None."""
 
     rgb: np.ndarray
     depth: np.ndarray | None
     segmentation: np.ndarray | None
+
+
+class Camera(Protocol):
+    """A camera of a MuJoCo model with an optical frame (z forward, x right, y down) and an image.
+
+    FisheyeCamera and PinholeCamera fit it; ground truth, renderers and videos take any Camera.
+    """
+
+    width: int
+    height: int
+    max_view_angle_rad: float  # rays further than this from the optical axis never reach the image [rad]
+
+    def project(self, points: np.ndarray) -> np.ndarray:
+        """Pixels (N, 2) of points (N, 3) in the optical frame."""
+        ...
+
+    def world_to_optical(self, data: mujoco.MjData, points_world: np.ndarray) -> np.ndarray:
+        """Points (N, 3) from world coordinates into the optical frame."""
+        ...
+
+    def render_frames(self, data: mujoco.MjData, depth: bool = True, segmentation: bool = True) -> CameraFrames:
+        """Colour, and optionally radial depth [m] and geom ids (-1: none)."""
+        ...
+
+    def render(self, data: mujoco.MjData) -> np.ndarray:
+        """Colour image (H, W, 3) uint8."""
+        ...
+
+    def close(self) -> None:
+        """Release the GL context."""
+        ...
 
 
 class _CubeAtlasRenderer:
@@ -213,6 +243,7 @@ class PinholeCamera:
         self.camera_id = named(model, mujoco.mjtObj.mjOBJ_CAMERA, camera)
         prepare_model(model, width, height, quality)
         self.width, self.height = width, height
+        self.max_view_angle_rad = np.radians(89.0)  # a pinhole images only what lies in front of it
         fovy = np.radians(model.cam_fovy[self.camera_id])
         self.fy = (height / 2) / np.tan(fovy / 2)
         self.fx = self.fy
@@ -239,7 +270,7 @@ class PinholeCamera:
         rotation = data.cam_xmat[self.camera_id].reshape(3, 3) @ np.diag([1.0, -1.0, -1.0])
         return (np.atleast_2d(points_world) - data.cam_xpos[self.camera_id]) @ rotation
 
-    def render_frames(self, data: mujoco.MjData, depth: bool = True, segmentation: bool = True) -> FisheyeFrames:
+    def render_frames(self, data: mujoco.MjData, depth: bool = True, segmentation: bool = True) -> CameraFrames:
         """Colour, and optionally radial depth [m] and geom ids, like FisheyeCamera.render_frames."""
         renderer = self._renderer
         renderer.update_scene(data, self.camera_id)
@@ -254,7 +285,7 @@ class PinholeCamera:
             seen = renderer.render()
             renderer.disable_segmentation_rendering()
             ids = np.where(seen[..., 1] == int(mujoco.mjtObj.mjOBJ_GEOM), seen[..., 0], -1).astype(np.int32)
-        return FisheyeFrames(rgb, radial, ids)
+        return CameraFrames(rgb, radial, ids)
 
     def render(self, data: mujoco.MjData) -> np.ndarray:
         """Colour image (H, W, 3) uint8."""
@@ -289,6 +320,7 @@ class FisheyeCamera:
         if (self.lens.width, self.lens.height) != (width, height):
             raise ConfigError(f"lens is for {self.lens.width}x{self.lens.height}, camera is {width}x{height}")
         self.width, self.height = width, height
+        self.max_view_angle_rad = np.radians(120.0)  # past the 180 deg lens's 90 deg, with the cube's margin
         # Face resolution: 1.6 px per fisheye pixel at the image centre (a face pixel spans 2 / n in tan).
         self.face_px = int(face_px or np.clip(round(1.6 * self.lens.fx), 64, 2048))
         self._build_maps()
@@ -337,7 +369,7 @@ class FisheyeCamera:
         self._map_y = map_y.reshape(self.height, self.width)
         self._ray_scale = ray_scale.reshape(self.height, self.width).astype(np.float32)
 
-    def render_frames(self, data: mujoco.MjData, depth: bool = True, segmentation: bool = True) -> FisheyeFrames:
+    def render_frames(self, data: mujoco.MjData, depth: bool = True, segmentation: bool = True) -> CameraFrames:
         """Colour, and optionally radial depth and segmentation, from one set of face renders."""
         rotation = data.site_xmat[self.site_id].reshape(3, 3)
         frames = [rotation @ _FACES[name] for name in self.faces]
@@ -346,7 +378,7 @@ class FisheyeCamera:
         def remap(image: np.ndarray, interpolation: int) -> np.ndarray:
             return cv2.remap(image, self._map_x, self._map_y, interpolation, borderMode=cv2.BORDER_REPLICATE)
 
-        return FisheyeFrames(
+        return CameraFrames(
             remap(rgb, cv2.INTER_LINEAR),
             remap(axial, cv2.INTER_NEAREST) * self._ray_scale if axial is not None else None,
             remap(ids.astype(np.float32), cv2.INTER_NEAREST).astype(np.int32) if ids is not None else None,
@@ -355,14 +387,6 @@ class FisheyeCamera:
     def render(self, data: mujoco.MjData) -> np.ndarray:
         """Colour image (H, W, 3) uint8."""
         return self.render_frames(data, depth=False, segmentation=False).rgb
-
-    def render_depth(self, data: mujoco.MjData) -> np.ndarray:
-        """Radial depth (H, W) float32 [m]: distance from the optical centre along each pixel's ray."""
-        return self.render_frames(data, depth=True, segmentation=False).depth  # type: ignore[return-value]
-
-    def render_segmentation(self, data: mujoco.MjData) -> np.ndarray:
-        """Geom id seen at each pixel (H, W) int32, -1 for none (nearest-neighbour)."""
-        return self.render_frames(data, depth=False, segmentation=True).segmentation  # type: ignore[return-value]
 
     def close(self) -> None:
         """Release the GL context."""

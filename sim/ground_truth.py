@@ -14,14 +14,13 @@ from __future__ import annotations
 import json
 from dataclasses import dataclass
 from pathlib import Path
-from typing import NamedTuple, Protocol
+from typing import NamedTuple
 
 import mujoco
 import numpy as np
-
-from sim.atomic import atomic_output
-from sim.cameras import FisheyeFrames
-from sim.people.avatar import LANDMARK_NAMES
+from ari_twin.base.atomic import atomic_output
+from ari_twin.sim.cameras import Camera, CameraFrames
+from ari_twin.sim.people.avatar import LANDMARK_NAMES
 
 DEPTH_TOLERANCE_M = 0.12  # a landmark inside the body may lie this far behind the visible surface
 VISIBLE, OCCLUDED, OUT_OF_VIEW = 2, 1, 0
@@ -45,17 +44,6 @@ SKELETON_EDGES = (
     (0, 15),
     (15, 17),
 )
-
-
-class Camera(Protocol):
-    """What ground truth needs of a camera (FisheyeCamera and PinholeCamera both fit)."""
-
-    width: int
-    height: int
-
-    def project(self, points: np.ndarray) -> np.ndarray: ...
-
-    def world_to_optical(self, data: mujoco.MjData, points_world: np.ndarray) -> np.ndarray: ...
 
 
 class PersonTruth(NamedTuple):
@@ -139,16 +127,16 @@ def _seen(camera: Camera, depth: np.ndarray, pixels: np.ndarray, distance: np.nd
 
 
 def _in_front(camera: Camera, optical: np.ndarray) -> np.ndarray:
-    """Points a camera can image at all: in front for a pinhole, within 120 deg of the axis for the fisheye."""
+    """Points within the camera's max_view_angle_rad of its optical axis, which it can image at all."""
     theta = np.arctan2(np.hypot(optical[:, 0], optical[:, 1]), optical[:, 2])
-    return theta < (np.radians(120.0) if hasattr(camera, "lens") else np.radians(89.0))
+    return theta < camera.max_view_angle_rad
 
 
 def people_truth(
     model: mujoco.MjModel,
     data: mujoco.MjData,
     camera: Camera,
-    frames: FisheyeFrames,
+    frames: CameraFrames,
     index: PeopleIndex,
     speaking: np.ndarray,
 ) -> list[PersonTruth]:

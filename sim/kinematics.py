@@ -5,8 +5,7 @@ from __future__ import annotations
 import mujoco
 import numpy as np
 import pinocchio as pin
-
-from sim.urdf_export import urdf_string
+from ari_twin.sim.urdf_export import urdf_string
 
 
 def build_pinocchio_model(model: mujoco.MjModel, *, floating_base: bool = True) -> pin.Model:

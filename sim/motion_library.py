@@ -5,7 +5,7 @@ from __future__ import annotations
 import os
 from pathlib import Path
 
-from models import ARI_MJCF_DIR
+from ari_twin.models import ARI_MJCF_DIR
 
 TWIN_MOTIONS = ARI_MJCF_DIR / "motions" / "twin_motions.yaml"
 # PAL's play_motion library for ARI v1 (BSD) is not shipped; it is read from the shared folder beside

@@ -10,8 +10,7 @@ from typing import Literal
 
 import mujoco
 import numpy as np
-
-from sim.errors import ConfigError
+from ari_twin.base.errors import ConfigError
 
 RenderQuality = Literal["fast", "full"]
 

@@ -8,10 +8,9 @@ from pathlib import Path
 
 import mujoco
 import numpy as np
-
-from models import SCENE_XML
-from models.ari_v1 import HOME_POSITIONS_RAD, POSITION_JOINTS, WHEEL_JOINTS
-from sim.errors import ModelError
+from ari_twin.base.errors import ModelError
+from ari_twin.models import SCENE_XML
+from ari_twin.models.ari_v1 import HOME_POSITIONS_RAD, POSITION_JOINTS, WHEEL_JOINTS
 
 ROOT_BODY = "base_footprint"
 HOME_KEYFRAME = "home"

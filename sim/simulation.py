@@ -6,9 +6,8 @@ from collections.abc import Callable
 
 import mujoco
 import numpy as np
-
-from sim.errors import ConfigError, SimulationDivergedError
-from sim.robot import AriIndex, reset_to_home
+from ari_twin.base.errors import ConfigError, SimulationDivergedError
+from ari_twin.sim.robot import AriIndex, reset_to_home
 
 _WARNING_MEANING = {
     mujoco.mjtWarning.mjWARN_INERTIA: "a body's inertia is invalid",

@@ -13,10 +13,9 @@ from pathlib import Path
 
 import mujoco
 import numpy as np
-
-from models.ari_v1 import JOINT_LIMITS, WHEEL_VELOCITY_MAX_RAD_S
-from sim.atomic import atomic_output
-from sim.robot import ROOT_BODY
+from ari_twin.base.atomic import atomic_output
+from ari_twin.models.ari_v1 import JOINT_LIMITS, WHEEL_VELOCITY_MAX_RAD_S
+from ari_twin.sim.robot import ROOT_BODY
 
 # The fact table's velocity limit of the unactuated finger joints (hand_*_virtual_*_joint).
 _FINGER_VELOCITY_RAD_S = 2.0

@@ -12,13 +12,12 @@ from typing import Literal, get_args
 
 import mujoco
 import numpy as np
+from ari_twin.base.errors import ConfigError
+from ari_twin.models import ARI_XML
+from ari_twin.sim.people.avatar import SEGMENTS, PersonLook, add_avatar, matrices_to_quats, pose_segments, sample_look
+from ari_twin.sim.people.crowd import Crowd, CrowdParameters, Rectangle
+from ari_twin.sim.simulation import Simulation, control_substeps
 from dm_control import mjcf
-
-from models import ARI_XML
-from sim.errors import ConfigError
-from sim.people.avatar import SEGMENTS, PersonLook, add_avatar, matrices_to_quats, pose_segments, sample_look
-from sim.people.crowd import Crowd, CrowdParameters, Rectangle
-from sim.simulation import Simulation, control_substeps
 
 Scenario = Literal["reception", "waiting_room", "corridor"]
 SCENARIOS: tuple[str, ...] = get_args(Scenario)

@@ -11,10 +11,9 @@ from pathlib import Path
 import mujoco
 import pytest
 import yaml
-
-from models import ARI_XML, SCENE_XML
-from sim.robot import load_model
-from sim.simulation import Simulation
+from ari_twin.models import ARI_XML, SCENE_XML
+from ari_twin.sim.robot import load_model
+from ari_twin.sim.simulation import Simulation
 
 SHARED_ARI = Path(__file__).resolve().parents[1].parent / "shared" / "ari"
 FIXTURES = Path(__file__).resolve().parent / "fixtures"

@@ -2,9 +2,14 @@
 
 from gymnasium.envs.registration import register
 
-register(id="Racer-v0", entry_point="learning.envs.racer:RacerEnv", max_episode_steps=200)
-register(id="PointRobotHalfCircle-v0", entry_point="learning.envs.point_robot:PointRobotEnv", max_episode_steps=20)
-ARI_ENVS = {"gaze": "learning.envs.gaze:AriGazeEnv", "social-nav": "learning.envs.social_nav:AriSocialNavEnv"}
+register(id="Racer-v0", entry_point="ari_twin.learning.envs.racer:RacerEnv", max_episode_steps=200)
+register(
+    id="PointRobotHalfCircle-v0", entry_point="ari_twin.learning.envs.point_robot:PointRobotEnv", max_episode_steps=20
+)
+ARI_ENVS = {
+    "gaze": "ari_twin.learning.envs.gaze:AriGazeEnv",
+    "social-nav": "ari_twin.learning.envs.social_nav:AriSocialNavEnv",
+}
 register(id="AriGaze-v0", entry_point=ARI_ENVS["gaze"], max_episode_steps=200)
 register(id="AriSocialNav-v0", entry_point=ARI_ENVS["social-nav"], max_episode_steps=200)
 

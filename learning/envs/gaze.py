@@ -21,9 +21,8 @@ from typing import Any, ClassVar
 
 import gymnasium as gym
 import numpy as np
-
-from controllers.diff_drive import Twist
-from learning.envs.head_view import (
+from ari_twin.controllers.diff_drive import Twist
+from ari_twin.learning.envs.head_view import (
     HEATMAP_CELLS,
     SOUND_MAP_BINS,
     CameraView,
@@ -32,11 +31,11 @@ from learning.envs.head_view import (
     landmark_heatmaps,
     view_points,
 )
-from learning.envs.reward_families import Task
-from learning.envs.twin_env import TwinEnv, TwinEnvConfig
-from sim.audio import SoundMap, sound_map
-from sim.people.avatar import LANDMARK_NAMES
-from sim.world import WorldConfig
+from ari_twin.learning.envs.reward_families import Task
+from ari_twin.learning.envs.twin_env import TwinEnv, TwinEnvConfig
+from ari_twin.sim.audio import SoundMap, sound_map
+from ari_twin.sim.people.avatar import LANDMARK_NAMES
+from ari_twin.sim.world import WorldConfig
 
 COMPONENTS = ("vis", "aud", "mov")
 MOVEMENT_GAIN = 16.0  # K_mov of eq. 5.25

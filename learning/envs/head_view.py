@@ -19,12 +19,11 @@ from dataclasses import dataclass
 
 import mujoco
 import numpy as np
-
-from models import ARI_XML
-from models.ari_v1 import HEAD_CAMERA_HORIZONTAL_FOV_RAD, HEAD_CAMERA_VERTICAL_FOV_DEG, JOINT_LIMITS
-from sim.audio import SoundMapConfig
-from sim.people.avatar import LANDMARK_NAMES
-from sim.people.social_force import SocialForceParameters
+from ari_twin.models import ARI_XML
+from ari_twin.models.ari_v1 import HEAD_CAMERA_HORIZONTAL_FOV_RAD, HEAD_CAMERA_VERTICAL_FOV_DEG, JOINT_LIMITS
+from ari_twin.sim.audio import SoundMapConfig
+from ari_twin.sim.people.avatar import LANDMARK_NAMES
+from ari_twin.sim.people.social_force import SocialForceParameters
 
 HEATMAP_CELLS = 7
 HEATMAP_SIGMA_CELLS = 0.5  # a landmark's blob, in cells

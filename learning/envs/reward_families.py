@@ -18,8 +18,7 @@ from pathlib import Path
 from typing import Literal
 
 import numpy as np
-
-from sim.errors import ConfigError
+from ari_twin.base.errors import ConfigError
 
 Family = Literal["convex", "mlp"]
 FAMILIES = ("convex", "mlp")

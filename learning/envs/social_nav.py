@@ -24,20 +24,23 @@ from typing import Any, ClassVar
 
 import gymnasium as gym
 import numpy as np
-
-from controllers.diff_drive import Twist
-from learning.envs.reward_families import Task
-from learning.envs.social_rewards import (
+from ari_twin.controllers.diff_drive import Twist
+from ari_twin.learning.envs.reward_families import Task
+from ari_twin.learning.envs.social_rewards import (
     COMPONENTS,
     NavigationRecorder,
     SocialRewardParameters,
     distances_to_robot,
     social_reward_components,
 )
-from learning.envs.twin_env import TwinEnv, TwinEnvConfig
-from models.ari_v1 import BASE_ANGULAR_VELOCITY_MAX_RAD_S, BASE_LINEAR_VELOCITY_MAX_M_S, BASE_LINEAR_VELOCITY_MIN_M_S
-from sim.people.crowd import CrowdParameters
-from sim.world import WorldConfig, footprint_at
+from ari_twin.learning.envs.twin_env import TwinEnv, TwinEnvConfig
+from ari_twin.models.ari_v1 import (
+    BASE_ANGULAR_VELOCITY_MAX_RAD_S,
+    BASE_LINEAR_VELOCITY_MAX_M_S,
+    BASE_LINEAR_VELOCITY_MIN_M_S,
+)
+from ari_twin.sim.people.crowd import CrowdParameters
+from ari_twin.sim.world import WorldConfig, footprint_at
 
 GOAL_RADIUS_M = 0.5
 GOAL_X_RANGE_M = (0.0, 2.0)

@@ -16,10 +16,9 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-
-from sim.people.crowd import Rectangle
-from sim.people.social_force import SocialForceParameters
-from sim.people.vector_math import row_norms
+from ari_twin.sim.people.crowd import Rectangle
+from ari_twin.sim.people.social_force import SocialForceParameters
+from ari_twin.sim.people.vector_math import row_norms
 
 COMPONENTS = ("goal", "collision", "social", "approach", "velocity")
 PROXEMIC_ZONES_M = {"intimate": 0.45, "personal": 1.2, "social": 3.6}  # Hall's distances, as the issue gives

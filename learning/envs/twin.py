@@ -17,17 +17,16 @@ from abc import ABC, abstractmethod
 from typing import Literal
 
 import numpy as np
-
-from controllers.ari import AriController
-from controllers.diff_drive import DiffDriveController, Twist, wheels_to_twist
-from controllers.limits import JointLimits
-from learning.envs.head_view import HeadCameraKinematics
-from models.ari_v1 import HEAD_JOINTS, HOME_POSITIONS_RAD, TRAJECTORY_VELOCITY_FRACTION
-from sim.errors import ConfigError
-from sim.people.avatar import landmark_positions
-from sim.people.crowd import Crowd
-from sim.simulation import control_substeps
-from sim.world import ROBOT_PREFIX, World, WorldConfig, footprint_at, make_crowd, sample_people_looks
+from ari_twin.base.errors import ConfigError
+from ari_twin.controllers.ari import AriController
+from ari_twin.controllers.diff_drive import DiffDriveController, Twist, wheels_to_twist
+from ari_twin.controllers.limits import JointLimits
+from ari_twin.learning.envs.head_view import HeadCameraKinematics
+from ari_twin.models.ari_v1 import HEAD_JOINTS, HOME_POSITIONS_RAD, TRAJECTORY_VELOCITY_FRACTION
+from ari_twin.sim.people.avatar import landmark_positions
+from ari_twin.sim.people.crowd import Crowd
+from ari_twin.sim.simulation import control_substeps
+from ari_twin.sim.world import ROBOT_PREFIX, World, WorldConfig, footprint_at, make_crowd, sample_people_looks
 
 Fidelity = Literal["fast", "physics"]
 FIDELITIES = ("fast", "physics")

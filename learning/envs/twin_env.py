@@ -8,10 +8,9 @@ from typing import Any
 
 import gymnasium as gym
 import numpy as np
-
-from learning.envs.reward_families import Family, Task, sample_tasks
-from learning.envs.twin import Fidelity, Twin, make_twin
-from sim.world import WorldConfig
+from ari_twin.learning.envs.reward_families import Family, Task, sample_tasks
+from ari_twin.learning.envs.twin import Fidelity, Twin, make_twin
+from ari_twin.sim.world import WorldConfig
 
 
 @dataclass(frozen=True, kw_only=True)

@@ -21,12 +21,11 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 import torch
+from ari_twin.learning.rl.pearl import PEARL, PEARLConfig
+from ari_twin.learning.rl.replay import ReplayBuffer
+from ari_twin.learning.rl.sac import SAC, SACConfig
+from ari_twin.learning.rl.spaces import check_spaces
 from tqdm import tqdm
-
-from learning.rl.pearl import PEARL, PEARLConfig
-from learning.rl.replay import ReplayBuffer
-from learning.rl.sac import SAC, SACConfig
-from learning.rl.spaces import check_spaces
 
 CONDITIONINGS = ("pearl", "rbf", "matched")
 

@@ -20,17 +20,16 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
+from ari_twin.base.atomic import atomic_output
+from ari_twin.learning.envs import ari_env_class, make_ari_env
+from ari_twin.learning.envs.reward_families import sample_tasks
+from ari_twin.learning.experiments import meta_rl
+from ari_twin.learning.experiments.configs import resolve_config
+from ari_twin.learning.experiments.meta_rl import MetaConfig
+from ari_twin.learning.experiments.plotting import new_axes, save_figure
+from ari_twin.learning.experiments.runner import run_jobs
+from ari_twin.learning.experiments.tensorboard import run_writer
 from tqdm import tqdm
-
-from learning.envs import ari_env_class, make_ari_env
-from learning.envs.reward_families import sample_tasks
-from learning.experiments import meta_rl
-from learning.experiments.configs import resolve_config
-from learning.experiments.meta_rl import MetaConfig
-from learning.experiments.plotting import new_axes, save_figure
-from learning.experiments.runner import run_jobs
-from learning.experiments.tensorboard import run_writer
-from sim.atomic import atomic_output
 
 # name: (environment, reward family, latent d, RBF units k) from D6.5, and our reward scale: gaze
 # returns are about 100 times the point robot's, for which PEARL's reward scale 5 was set.

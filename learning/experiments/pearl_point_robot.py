@@ -16,16 +16,15 @@ import json
 from pathlib import Path
 
 import numpy as np
+from ari_twin.base.atomic import atomic_output
+from ari_twin.learning.envs.point_robot import PointRobotEnv, sample_goal_angles
+from ari_twin.learning.experiments import meta_rl
+from ari_twin.learning.experiments.configs import resolve_config
+from ari_twin.learning.experiments.meta_rl import MetaConfig
+from ari_twin.learning.experiments.plotting import new_axes, save_figure
+from ari_twin.learning.experiments.runner import run_jobs
+from ari_twin.learning.experiments.tensorboard import run_writer
 from tqdm import tqdm
-
-from learning.envs.point_robot import PointRobotEnv, sample_goal_angles
-from learning.experiments import meta_rl
-from learning.experiments.configs import resolve_config
-from learning.experiments.meta_rl import MetaConfig
-from learning.experiments.plotting import new_axes, save_figure
-from learning.experiments.runner import run_jobs
-from learning.experiments.tensorboard import run_writer
-from sim.atomic import atomic_output
 
 
 def _tasks(config: MetaConfig) -> tuple[list[float], list[float]]:

@@ -8,8 +8,7 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt
-
-from sim.atomic import atomic_output
+from ari_twin.base.atomic import atomic_output
 
 
 def new_axes(width_in: float = 7.0, height_in: float = 4.0, columns: int = 1) -> tuple[plt.Figure, plt.Axes]:

@@ -18,16 +18,15 @@ from pathlib import Path
 
 import numpy as np
 import torch
+from ari_twin.base.atomic import atomic_output
+from ari_twin.learning.envs.racer import EPISODE_STEPS, RacerEnv, RacerTask
+from ari_twin.learning.experiments.configs import resolve_config
+from ari_twin.learning.experiments.plotting import new_axes, save_figure
+from ari_twin.learning.experiments.runner import run_jobs
+from ari_twin.learning.experiments.tensorboard import run_writer
+from ari_twin.learning.rl.spaces import check_spaces
+from ari_twin.learning.rl.successor import ALGORITHMS, TransferConfig, make_agent
 from tqdm import tqdm
-
-from learning.envs.racer import EPISODE_STEPS, RacerEnv, RacerTask
-from learning.experiments.configs import resolve_config
-from learning.experiments.plotting import new_axes, save_figure
-from learning.experiments.runner import run_jobs
-from learning.experiments.tensorboard import run_writer
-from learning.rl.spaces import check_spaces
-from learning.rl.successor import ALGORITHMS, TransferConfig, make_agent
-from sim.atomic import atomic_output
 
 
 @dataclass(frozen=True, kw_only=True)

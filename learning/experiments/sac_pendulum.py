@@ -19,16 +19,15 @@ from pathlib import Path
 import gymnasium as gym
 import numpy as np
 import torch
+from ari_twin.base.atomic import atomic_output
+from ari_twin.learning.experiments.configs import resolve_config
+from ari_twin.learning.experiments.plotting import new_axes, save_figure
+from ari_twin.learning.experiments.runner import run_jobs
+from ari_twin.learning.experiments.tensorboard import run_writer
+from ari_twin.learning.rl.replay import ReplayBuffer
+from ari_twin.learning.rl.sac import SAC, SACConfig
+from ari_twin.learning.rl.spaces import check_spaces
 from tqdm import tqdm
-
-from learning.experiments.configs import resolve_config
-from learning.experiments.plotting import new_axes, save_figure
-from learning.experiments.runner import run_jobs
-from learning.experiments.tensorboard import run_writer
-from learning.rl.replay import ReplayBuffer
-from learning.rl.sac import SAC, SACConfig
-from learning.rl.spaces import check_spaces
-from sim.atomic import atomic_output
 
 
 @dataclass(frozen=True, kw_only=True)

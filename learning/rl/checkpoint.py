@@ -10,9 +10,8 @@ import pickle
 from pathlib import Path
 
 import torch
-
-from sim.atomic import atomic_output
-from sim.errors import AriTwinError
+from ari_twin.base.atomic import atomic_output
+from ari_twin.base.errors import AriTwinError
 
 
 class CheckpointError(AriTwinError):

@@ -20,11 +20,9 @@ from typing import Literal
 
 import numpy as np
 import torch
-from torch import nn
-
-from learning.rl.checkpoint import CheckpointError, read_checkpoint, restore_modules, save_checkpoint
-from learning.rl.networks import mlp
-from learning.rl.sac import (
+from ari_twin.learning.rl.checkpoint import CheckpointError, read_checkpoint, restore_modules, save_checkpoint
+from ari_twin.learning.rl.networks import mlp
+from ari_twin.learning.rl.sac import (
     SquashedGaussianActor,
     TwinCritic,
     load_soft_actor_critic,
@@ -32,6 +30,7 @@ from learning.rl.sac import (
     save_soft_actor_critic,
     soft_update,
 )
+from torch import nn
 
 Conditioning = Literal["pearl", "rbf", "matched"]
 

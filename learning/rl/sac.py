@@ -12,10 +12,9 @@ from pathlib import Path
 
 import numpy as np
 import torch
+from ari_twin.learning.rl.checkpoint import CheckpointError, load_checkpoint, restore_modules, save_checkpoint
+from ari_twin.learning.rl.networks import mlp
 from torch import nn
-
-from learning.rl.checkpoint import CheckpointError, load_checkpoint, restore_modules, save_checkpoint
-from learning.rl.networks import mlp
 
 LOG_STD_RANGE = (-20.0, 2.0)
 

@@ -23,12 +23,11 @@ from typing import Literal
 
 import numpy as np
 import torch
+from ari_twin.learning.envs.racer import RacerTask
+from ari_twin.learning.rl.checkpoint import load_checkpoint, restore_modules, save_checkpoint
+from ari_twin.learning.rl.networks import PerActionMLP, mlp
+from ari_twin.learning.rl.replay import ReplayBuffer
 from torch import nn
-
-from learning.envs.racer import RacerTask
-from learning.rl.checkpoint import load_checkpoint, restore_modules, save_checkpoint
-from learning.rl.networks import PerActionMLP, mlp
-from learning.rl.replay import ReplayBuffer
 
 Algorithm = Literal["QL", "SF-QL", "SFR-QL"]
 ALGORITHMS: tuple[str, ...] = ("QL", "SF-QL", "SFR-QL")

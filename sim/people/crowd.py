@@ -15,16 +15,15 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
-
-from sim.people.avatar import CrowdPose
-from sim.people.social_force import (
+from ari_twin.sim.people.avatar import CrowdPose
+from ari_twin.sim.people.social_force import (
     SocialForceParameters,
     goal_forces,
     limit_speed,
     obstacle_forces,
     people_forces,
 )
-from sim.people.vector_math import clamp, row_norms
+from ari_twin.sim.people.vector_math import clamp, row_norms
 
 UTTERANCES = (
     "Good morning, I have an appointment at ten.",

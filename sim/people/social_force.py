@@ -12,8 +12,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-
-from sim.people.vector_math import clamp, row_norms
+from ari_twin.sim.people.vector_math import clamp, row_norms
 
 
 @dataclass(frozen=True, kw_only=True)

@@ -4,10 +4,9 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-
-from controllers.ari import AriController
-from controllers.diff_drive import DiffDriveController, Twist, WheelOdometry, twist_to_wheels, wheels_to_twist
-from models import ari_v1
+from ari_twin.controllers.ari import AriController
+from ari_twin.controllers.diff_drive import DiffDriveController, Twist, WheelOdometry, twist_to_wheels, wheels_to_twist
+from ari_twin.models import ari_v1
 
 
 def test_twist_wheel_round_trip():

@@ -3,11 +3,10 @@
 from __future__ import annotations
 
 import numpy as np
-
-from controllers.head import HeadController
-from controllers.limits import JointLimits
-from controllers.trajectory import JointTrajectoryController
-from models import ari_v1
+from ari_twin.controllers.head import HeadController
+from ari_twin.controllers.limits import JointLimits
+from ari_twin.controllers.trajectory import JointTrajectoryController
+from ari_twin.models import ari_v1
 
 DT = 0.002
 ARM = ari_v1.ARM_LEFT_JOINTS + ari_v1.ARM_RIGHT_JOINTS + ari_v1.HEAD_JOINTS
@@ -88,7 +87,7 @@ def test_head_velocity_commands_stop_inside_the_limits():
 
 
 def test_head_look_moves_the_simulated_head(sim):
-    from controllers.ari import AriController
+    from ari_twin.controllers.ari import AriController
 
     ari = AriController(sim)
     target = ari.head.look(0.5, 0.2)

@@ -4,11 +4,10 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-
-from gesture_retarget.ari_skeleton import RETARGET_JOINTS
-from gesture_retarget.ik import RetargetIK
-from models.ari_v1 import HOME_POSITIONS_RAD
-from sim.robot import load_model
+from ari_twin.gesture_retarget.ari_skeleton import RETARGET_JOINTS
+from ari_twin.gesture_retarget.ik import RetargetIK
+from ari_twin.models.ari_v1 import HOME_POSITIONS_RAD
+from ari_twin.sim.robot import load_model
 
 
 @pytest.fixture(scope="session")

@@ -4,8 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-
-from gesture_retarget.box_qp import solve_box_qp
+from ari_twin.gesture_retarget.box_qp import solve_box_qp
 
 
 def test_unconstrained_minimum_when_inside_the_box():

@@ -4,10 +4,10 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-
-from controllers.joint_trajectory import JointTrajectory, load_trajectory, save_trajectory
-from controllers.play_motion import parse_motions
-from gesture_retarget.limit_check import (
+from ari_twin.base.errors import ConfigError, MotionFileError
+from ari_twin.controllers.joint_trajectory import JointTrajectory, load_trajectory, save_trajectory
+from ari_twin.controllers.play_motion import parse_motions
+from ari_twin.gesture_retarget.limit_check import (
     check_trajectory,
     load_any_trajectories,
     motion_trajectory,
@@ -15,7 +15,7 @@ from gesture_retarget.limit_check import (
     violations_json,
     violations_table,
 )
-from sim.errors import ConfigError, MotionFileError
+
 from tests.conftest import FIXTURES
 
 

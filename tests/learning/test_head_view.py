@@ -4,8 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-
-from learning.envs.head_view import (
+from ari_twin.learning.envs.head_view import (
     CameraView,
     GazeScene,
     HeadCameraKinematics,
@@ -14,7 +13,7 @@ from learning.envs.head_view import (
     occluded,
     view_points,
 )
-from sim.people.avatar import LANDMARK_NAMES
+from ari_twin.sim.people.avatar import LANDMARK_NAMES
 
 SCENE = GazeScene()
 # A camera at 1.5 m looking along world +x: optical x right = world -y, y down = world -z, z forward = +x.

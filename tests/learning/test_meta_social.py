@@ -8,11 +8,10 @@ import sys
 
 import imageio.v3 as iio
 import pytest
-
-from learning.policy_video import PolicyRun, load_policy_for, run_policy
-from learning.rl.checkpoint import CheckpointError
-from learning.rl.pearl import PEARL, PEARLConfig
-from sim.cli import main
+from ari_twin.cli.main import main
+from ari_twin.cli.policy_video import PolicyRun, load_policy_for, run_policy
+from ari_twin.learning.rl.checkpoint import CheckpointError
+from ari_twin.learning.rl.pearl import PEARL, PEARLConfig
 
 TINY = {
     "experiments": ["nav-convex"],
@@ -43,7 +42,7 @@ def trained(tmp_path_factory):
     config = out / "tiny.json"
     config.write_text(json.dumps(TINY))
     subprocess.run(
-        [sys.executable, "-m", "learning.experiments.meta_social", "--config", str(config), "--out", str(out)],
+        [sys.executable, "-m", "ari_twin.learning.experiments.meta_social", "--config", str(config), "--out", str(out)],
         check=True,
         capture_output=True,
         timeout=600,

@@ -5,10 +5,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 import torch
-
-from learning.envs.point_robot import PointRobotEnv
-from learning.experiments.pearl_point_robot import MetaConfig, meta_train
-from learning.rl.pearl import PEARL, ContextEncoder, PEARLConfig, RBFLayer, task_conditioning
+from ari_twin.learning.envs.point_robot import PointRobotEnv
+from ari_twin.learning.experiments.pearl_point_robot import MetaConfig, meta_train
+from ari_twin.learning.rl.pearl import PEARL, ContextEncoder, PEARLConfig, RBFLayer, task_conditioning
 
 SMALL = {"encoder_hidden": (16, 16, 16), "hidden": (16, 16, 16)}
 
@@ -98,7 +97,7 @@ def test_meta_training_smoke():
 
 
 def test_sac_200_baseline_smoke():
-    from learning.experiments.pearl_point_robot import sac_200
+    from ari_twin.learning.experiments.pearl_point_robot import sac_200
 
     config = MetaConfig(
         test_tasks=1, exploration_steps=40, batch_size=8, sac_200_updates_per_observation=1, pearl=PEARLConfig(**SMALL)
@@ -107,7 +106,7 @@ def test_sac_200_baseline_smoke():
 
 
 def test_pearl_checkpoint_round_trip_and_mismatch(tmp_path):
-    from learning.rl.checkpoint import CheckpointError
+    from ari_twin.learning.rl.checkpoint import CheckpointError
 
     agent = PEARL(2, 2, PEARLConfig(conditioning="rbf", **SMALL), seed=0)
     context = torch.rand(2, 8, 7)

@@ -6,15 +6,14 @@ import json
 
 import numpy as np
 import pytest
-
-from learning.envs.reward_families import (
+from ari_twin.base.errors import ConfigError
+from ari_twin.learning.envs.reward_families import (
     ConvexTask,
     MLPTask,
     parse_task_spec,
     sample_tasks,
     task_from_dict,
 )
-from sim.errors import ConfigError
 
 
 def test_convex_tasks_lie_on_the_simplex_and_combine_linearly():

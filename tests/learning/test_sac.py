@@ -5,8 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 import torch
-
-from learning.rl.sac import SAC, CheckpointError, SACConfig, SquashedGaussianActor
+from ari_twin.learning.rl.sac import SAC, CheckpointError, SACConfig, SquashedGaussianActor
 
 SMALL = SACConfig(hidden=(32, 32), batch_size=16)
 
@@ -105,7 +104,7 @@ def test_pendulum_experiment_smoke_in_a_subprocess(tmp_path):
     command = [
         sys.executable,
         "-m",
-        "learning.experiments.sac_pendulum",
+        "ari_twin.learning.experiments.sac_pendulum",
         "--steps",
         "1050",
         "--seeds",

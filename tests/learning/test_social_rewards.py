@@ -4,16 +4,15 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-
-from learning.envs.gaze import gaze_reward_components
-from learning.envs.social_rewards import (
+from ari_twin.learning.envs.gaze import gaze_reward_components
+from ari_twin.learning.envs.social_rewards import (
     NavigationRecorder,
     SocialRewardParameters,
     angle_between,
     distances_to_robot,
     social_reward_components,
 )
-from sim.world import footprint_at
+from ari_twin.sim.world import footprint_at
 
 P = SocialRewardParameters()
 

@@ -10,12 +10,11 @@ import sys
 import numpy as np
 import pytest
 import torch
-
-from learning.envs.racer import RacerTask
-from learning.experiments.racer_transfer import RacerTransferConfig, task_sequence
-from learning.rl.networks import PerActionMLP
-from learning.rl.replay import ReplayBuffer
-from learning.rl.successor import SFQLAgent, SFRQLAgent, TransferConfig, bin_encoding, make_agent
+from ari_twin.learning.envs.racer import RacerTask
+from ari_twin.learning.experiments.racer_transfer import RacerTransferConfig, task_sequence
+from ari_twin.learning.rl.networks import PerActionMLP
+from ari_twin.learning.rl.replay import ReplayBuffer
+from ari_twin.learning.rl.successor import SFQLAgent, SFRQLAgent, TransferConfig, bin_encoding, make_agent
 
 TASK = RacerTask(((0.3,), (0.5, 0.9), (0.1,)), ((0.1,), (0.05, 0.2), (0.1,)))
 
@@ -101,7 +100,7 @@ def test_experiment_smoke_in_a_subprocess(tmp_path):
     command = [
         sys.executable,
         "-m",
-        "learning.experiments.racer_transfer",
+        "ari_twin.learning.experiments.racer_transfer",
         "--tasks",
         "2",
         "--steps-per-task",
@@ -123,7 +122,7 @@ def test_experiment_smoke_in_a_subprocess(tmp_path):
 
 
 def test_results_do_not_depend_on_where_jobs_run(tmp_path):
-    from learning.experiments.racer_transfer import run_experiment
+    from ari_twin.learning.experiments.racer_transfer import run_experiment
 
     base = RacerTransferConfig(agents=("QL", "SFR-QL"), tasks=1, steps_per_task=200, runs=2, workers=1)
     serial = run_experiment(base, tmp_path / "serial")
@@ -135,7 +134,7 @@ def test_results_do_not_depend_on_where_jobs_run(tmp_path):
 
 
 def test_configs_round_trip_through_json_and_reject_unknown_fields(tmp_path):
-    from learning.experiments.configs import from_dict, load_config
+    from ari_twin.learning.experiments.configs import from_dict, load_config
 
     config = RacerTransferConfig(tasks=3, agents=("QL",), agent=TransferConfig(hidden=(10, 10)))
     path = tmp_path / "config.json"

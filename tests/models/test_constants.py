@@ -7,8 +7,7 @@ import math
 import mujoco
 import numpy as np
 import pytest
-
-from models import ari_v1
+from ari_twin.models import ari_v1
 
 
 def test_servo_gains_are_derived_from_the_design(robot_model):

@@ -5,9 +5,9 @@ from __future__ import annotations
 import mujoco
 import numpy as np
 import pytest
+from ari_twin.models import ari_v1
+from ari_twin.models.shell import SHELL_OBJ, collision_boxes, shell_obj_text
 
-from models import ari_v1
-from models.shell import SHELL_OBJ, collision_boxes, shell_obj_text
 from tests.fact_kinematics import link_pose
 
 # Our site -> the vendor frame it stands for.
@@ -147,7 +147,7 @@ def test_shell_mesh_file_is_up_to_date():
 
 
 def test_home_keyframe_is_the_last_point_of_start_ari(robot_model, pal_motions_file):
-    from controllers.play_motion import load_motions
+    from ari_twin.controllers.play_motion import load_motions
 
     start = load_motions(pal_motions_file)["start_ari"]
     key = robot_model.key("home")

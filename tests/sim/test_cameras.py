@@ -6,9 +6,8 @@ import cv2
 import mujoco
 import numpy as np
 import pytest
-
-from sim.cameras import _FACE_PAD, FisheyeCamera, KannalaBrandtLens, PinholeCamera
-from sim.errors import ConfigError
+from ari_twin.base.errors import ConfigError
+from ari_twin.sim.cameras import _FACE_PAD, FisheyeCamera, KannalaBrandtLens, PinholeCamera
 
 # A camera site looking along world +x (optical z), x right = world -y, y down = world -z, a small ball,
 # a floor, and a camera for the pinhole tests with the same view.

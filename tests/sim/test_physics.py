@@ -5,12 +5,11 @@ from __future__ import annotations
 import mujoco
 import numpy as np
 import pytest
-
-from controllers.ari import AriController
-from models import ARI_MJCF_DIR
-from sim.errors import ConfigError, ModelError, SimulationDivergedError
-from sim.robot import load_model
-from sim.simulation import Simulation, control_substeps
+from ari_twin.base.errors import ConfigError, ModelError, SimulationDivergedError
+from ari_twin.controllers.ari import AriController
+from ari_twin.models import ARI_MJCF_DIR
+from ari_twin.sim.robot import load_model
+from ari_twin.sim.simulation import Simulation, control_substeps
 
 
 def test_idle_robot_holds_still_for_10_s(sim):

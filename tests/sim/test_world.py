@@ -8,13 +8,12 @@ import imageio.v3 as iio
 import mujoco
 import numpy as np
 import pytest
-
-from sim.audio import SoundMapConfig, bin_centres, directions_of_arrival, sound_map
-from sim.cameras import FisheyeCamera, PinholeCamera
-from sim.errors import ConfigError
-from sim.ground_truth import OUT_OF_VIEW, VISIBLE, PeopleIndex, SequenceRecorder, people_truth
-from sim.render_world import RenderRequest, render_world
-from sim.world import SCENARIOS, World, WorldConfig
+from ari_twin.base.errors import ConfigError
+from ari_twin.cli.render import RenderRequest, render_world
+from ari_twin.sim.audio import SoundMapConfig, bin_centres, directions_of_arrival, sound_map
+from ari_twin.sim.cameras import FisheyeCamera, PinholeCamera
+from ari_twin.sim.ground_truth import OUT_OF_VIEW, VISIBLE, PeopleIndex, SequenceRecorder, people_truth
+from ari_twin.sim.world import SCENARIOS, World, WorldConfig
 
 
 @pytest.mark.parametrize("scenario", SCENARIOS)

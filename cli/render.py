@@ -9,47 +9,26 @@ writes MOTChallenge and COCO-keypoints files per camera.
 
 from __future__ import annotations
 
+import argparse
 import json
 from dataclasses import dataclass
 from pathlib import Path
 
-import cv2
 import numpy as np
+from ari_twin.base.atomic import atomic_output
+from ari_twin.base.errors import ConfigError
+from ari_twin.controllers.ari import AriController
+from ari_twin.sim.audio import SoundMapConfig, bin_centres, sound_map
+from ari_twin.sim.cameras import Camera, FisheyeCamera, PinholeCamera
+from ari_twin.sim.ground_truth import PeopleIndex, SequenceRecorder, people_truth
+from ari_twin.sim.overlays import draw_truth, sound_panel
+from ari_twin.sim.video import OffscreenRenderer, write_video
+from ari_twin.sim.world import ROBOT_PREFIX, SCENARIOS, World, WorldConfig
 
-from controllers.ari import AriController
-from sim.atomic import atomic_output
-from sim.audio import SoundMap, SoundMapConfig, bin_centres, sound_map
-from sim.cameras import FisheyeCamera, PinholeCamera
-from sim.errors import ConfigError
-from sim.ground_truth import (
-    OCCLUDED,
-    SKELETON_EDGES,
-    VISIBLE,
-    PeopleIndex,
-    PersonTruth,
-    SequenceRecorder,
-    people_truth,
-)
-from sim.video import OffscreenRenderer, write_video
-from sim.world import ROBOT_PREFIX, World, WorldConfig
-
+NAME = "render"
+HELP = "a world with people: ARI's cameras and an observer, as one video"
 VIEWS = ("fisheye", "head", "external")
 PANEL_HEIGHT = 448
-_COLOURS = np.array(
-    [
-        (230, 25, 75),
-        (60, 180, 75),
-        (255, 225, 25),
-        (0, 130, 200),
-        (245, 130, 48),
-        (145, 30, 180),
-        (70, 240, 240),
-        (240, 50, 230),
-        (210, 245, 60),
-        (250, 190, 212),
-    ],
-    np.uint8,
-)
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -73,46 +52,6 @@ class RenderRequest:
             raise ConfigError(f"seconds and fps must be positive, got {self.seconds} s at {self.fps} fps")
 
 
-def _draw_truth(image: np.ndarray, truths: list[PersonTruth]) -> np.ndarray:
-    image = image.copy()
-    for t in truths:
-        colour = tuple(int(c) for c in _COLOURS[(t.track_id - 1) % len(_COLOURS)])
-        if t.full_box is not None:
-            x0, y0, x1, y1 = (int(v) for v in t.full_box)
-            cv2.rectangle(image, (x0, y0), (x1, y1), colour, 1)
-        if t.visible_box is not None:
-            x0, y0, x1, y1 = (int(v) for v in t.visible_box)
-            cv2.rectangle(image, (x0, y0), (x1, y1), colour, 2)
-            label = f"{t.track_id} {t.visibility:.2f}" + (" speaking" if t.speaking else "")
-            cv2.putText(image, label, (x0, max(12, y0 - 4)), cv2.FONT_HERSHEY_SIMPLEX, 0.45, colour, 1, cv2.LINE_AA)
-        for a, b in SKELETON_EDGES:
-            if t.landmark_flags[a] == VISIBLE and t.landmark_flags[b] == VISIBLE:
-                pa, pb = (tuple(int(v) for v in t.landmarks[i]) for i in (a, b))
-                cv2.line(image, pa, pb, colour, 2, cv2.LINE_AA)
-        for point, flag in zip(t.landmarks, t.landmark_flags):
-            if flag in (VISIBLE, OCCLUDED):
-                centre = tuple(int(v) for v in point)
-                cv2.circle(image, centre, 3, colour if flag == VISIBLE else (128, 128, 128), -1, cv2.LINE_AA)
-        if t.speaking and t.visible_box is not None and t.landmark_flags[0] != 0:
-            cv2.circle(image, tuple(int(v) for v in t.landmarks[0]), 9, (255, 255, 255), 2, cv2.LINE_AA)
-    return image
-
-
-def sound_panel(sound: SoundMap, config: SoundMapConfig, width: int, height: int) -> np.ndarray:
-    """The heatmap, azimuth left to right as seen from ARI (left of ARI on the left), elevation up."""
-    heat = (np.flipud(sound.heatmap.T)[:, ::-1] * 255).astype(np.uint8)
-    image = cv2.applyColorMap(cv2.resize(heat, (width, height), interpolation=cv2.INTER_NEAREST), cv2.COLORMAP_INFERNO)
-    image = cv2.cvtColor(image, cv2.COLOR_BGR2RGB)
-    (a0, a1), (e0, e1) = config.azimuth_range_rad, config.elevation_range_rad
-    for track, azimuth, elevation in sound.directions:
-        x = int((a1 - azimuth) / (a1 - a0) * width)
-        y = int((e1 - elevation) / (e1 - e0) * height)
-        cv2.drawMarker(image, (x, y), (255, 255, 255), cv2.MARKER_CROSS, 18, 2)
-        cv2.putText(image, str(track), (x + 6, y - 6), cv2.FONT_HERSHEY_SIMPLEX, 0.5, (255, 255, 255), 1, cv2.LINE_AA)
-    cv2.putText(image, "sound map", (8, 20), cv2.FONT_HERSHEY_SIMPLEX, 0.6, (255, 255, 255), 1, cv2.LINE_AA)
-    return image
-
-
 def render_world(request: RenderRequest, out: Path) -> Path:
     """Simulate the world for request.seconds and write the mosaic video (and ground truth)."""
     request.validate()
@@ -120,7 +59,7 @@ def render_world(request: RenderRequest, out: Path) -> Path:
     ari = AriController(world.sim)
     model, data = world.model, world.data
     index = PeopleIndex.build(model, len(world.looks))
-    cameras = {}
+    cameras: dict[str, Camera] = {}
     if "fisheye" in request.views:
         cameras["fisheye"] = FisheyeCamera(
             model, ROBOT_PREFIX + "front_fisheye_camera", 800, PANEL_HEIGHT, quality=request.quality
@@ -155,7 +94,7 @@ def render_world(request: RenderRequest, out: Path) -> Path:
             rendered = cam.render_frames(data, depth=True, segmentation=True)
             truths = people_truth(model, data, cam, rendered, index, world.crowd.speaking)
             recorders[name].add(truths)
-            panels.append(_draw_truth(rendered.rgb, truths) if request.annotate else rendered.rgb)
+            panels.append(draw_truth(rendered.rgb, truths) if request.annotate else rendered.rgb)
         if external is not None:
             panels.append(external.render(data, "overview"))
         if request.annotate:
@@ -189,3 +128,30 @@ def _world_summary(world: World) -> str:
         },
         indent=2,
     )
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """--scenario, --seconds, --out, --views, --annotate, --export-gt, --people, --seed, --quality."""
+    parser.add_argument("--scenario", default="reception", help=f"one of: {', '.join(SCENARIOS)}")
+    parser.add_argument("--seconds", type=float, default=10.0)
+    parser.add_argument("--out", type=Path, required=True, help="output .mp4")
+    parser.add_argument("--views", default="fisheye,head,external", help="comma-separated: fisheye, head, external")
+    parser.add_argument("--annotate", action="store_true", help="boxes, ids, skeletons, speakers, the sound map")
+    parser.add_argument("--export-gt", type=Path, default=None, help="folder for MOTChallenge and COCO ground truth")
+    parser.add_argument("--people", type=int, default=5)
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--quality", choices=("fast", "full"), default="fast")
+
+
+def run(args: argparse.Namespace) -> int:
+    """Render the world video (and ground truth)."""
+    request = RenderRequest(
+        world=WorldConfig(scenario=args.scenario, num_people=args.people, seed=args.seed),
+        seconds=args.seconds,
+        views=tuple(v.strip() for v in args.views.split(",") if v.strip()),
+        annotate=args.annotate,
+        export_gt=args.export_gt,
+        quality=args.quality,
+    )
+    print(f"wrote {render_world(request, args.out)}")
+    return 0

@@ -8,8 +8,8 @@ import sys
 
 import imageio.v3 as iio
 import pytest
+from ari_twin.cli.main import main
 
-from sim.cli import main
 from tests.conftest import FIXTURES
 
 
@@ -67,5 +67,7 @@ def test_bad_requests_fail_with_a_message_and_leave_no_file(tmp_path, monkeypatc
 
 
 def test_console_script_runs_in_a_subprocess():
-    result = subprocess.run([sys.executable, "-m", "sim.cli", "info"], capture_output=True, text=True, check=True)
+    result = subprocess.run(
+        [sys.executable, "-m", "ari_twin.cli.main", "info"], capture_output=True, text=True, check=True
+    )
     assert "head_2_joint" in result.stdout

@@ -15,17 +15,16 @@ from pathlib import Path
 
 import cv2
 import numpy as np
-
-from learning.envs import ARI_ENVS, make_ari_env
-from learning.envs.reward_families import parse_task_spec
-from learning.experiments.meta_rl import infer_task
-from learning.rl.checkpoint import CheckpointError
-from learning.rl.pearl import PEARL
-from sim.cameras import FisheyeCamera, PinholeCamera
-from sim.errors import ConfigError
-from sim.render_world import sound_panel
-from sim.video import OffscreenRenderer, write_video
-from sim.world import ROBOT_PREFIX
+from ari_twin.base.errors import ConfigError
+from ari_twin.learning.envs import ARI_ENVS, make_ari_env
+from ari_twin.learning.envs.reward_families import parse_task_spec
+from ari_twin.learning.experiments.meta_rl import infer_task
+from ari_twin.learning.rl.checkpoint import CheckpointError
+from ari_twin.learning.rl.pearl import PEARL
+from ari_twin.sim.cameras import FisheyeCamera, PinholeCamera
+from ari_twin.sim.overlays import sound_panel
+from ari_twin.sim.video import OffscreenRenderer, write_video
+from ari_twin.sim.world import ROBOT_PREFIX
 
 PANEL_HEIGHT = 448
 VIDEO_PEOPLE_DT_S = 0.04

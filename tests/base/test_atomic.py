@@ -3,8 +3,7 @@
 from __future__ import annotations
 
 import pytest
-
-from sim.atomic import atomic_output
+from ari_twin.base.atomic import atomic_output
 
 
 def test_complete_write_replaces_the_target(tmp_path):

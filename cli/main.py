@@ -1,0 +1,52 @@
+"""`ari-twin`: the parser over every command module, and the entry point."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from collections.abc import Sequence
+from types import ModuleType
+from typing import Protocol, cast
+
+from ari_twin.base.errors import AriTwinError
+from ari_twin.cli import check_limits, demo, export_urdf, info, play_motion, render, retarget, run_policy
+
+
+class Command(Protocol):
+    """What a command module declares (the module itself satisfies it)."""
+
+    NAME: str
+    HELP: str
+
+    def add_arguments(self, parser: argparse.ArgumentParser) -> None:
+        """Declare the command's arguments on its sub-parser."""
+
+    def run(self, args: argparse.Namespace) -> int:
+        """Do the work; returns the exit status."""
+
+
+_MODULES: tuple[ModuleType, ...] = (info, play_motion, export_urdf, retarget, check_limits, render, run_policy, demo)
+COMMANDS: dict[str, Command] = {m.NAME: cast(Command, m) for m in _MODULES}
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The argument parser of `ari-twin`."""
+    parser = argparse.ArgumentParser(prog="ari-twin", description="MuJoCo digital twin of PAL Robotics' ARI")
+    commands = parser.add_subparsers(dest="command", required=True)
+    for name, command in COMMANDS.items():
+        command.add_arguments(commands.add_parser(name, help=command.HELP, description=command.HELP))
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point; returns the exit status: 0 ok, 1 limits violated (check-limits), 2 bad input (one-line message)."""
+    args = build_parser().parse_args(argv)
+    try:
+        return COMMANDS[args.command].run(args)
+    except AriTwinError as err:
+        print(f"ari-twin: error: {err}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":
+    sys.exit(main())

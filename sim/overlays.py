@@ -1,0 +1,69 @@
+"""Pictures drawn over rendered frames: ground-truth boxes, ids and skeletons, and the sound map as a panel.
+
+Images are (H, W, 3) uint8 RGB. Track ids pick colours from a fixed palette of ten, so a person keeps
+their colour across frames and videos.
+"""
+
+from __future__ import annotations
+
+import cv2
+import numpy as np
+from ari_twin.sim.audio import SoundMap, SoundMapConfig
+from ari_twin.sim.ground_truth import OCCLUDED, SKELETON_EDGES, VISIBLE, PersonTruth
+
+_COLOURS = np.array(
+    [
+        (230, 25, 75),
+        (60, 180, 75),
+        (255, 225, 25),
+        (0, 130, 200),
+        (245, 130, 48),
+        (145, 30, 180),
+        (70, 240, 240),
+        (240, 50, 230),
+        (210, 245, 60),
+        (250, 190, 212),
+    ],
+    np.uint8,
+)
+
+
+def draw_truth(image: np.ndarray, truths: list[PersonTruth]) -> np.ndarray:
+    """A copy of `image` with each person's boxes (thin: full, thick: visible), id, skeleton and speaker mark."""
+    image = image.copy()
+    for t in truths:
+        colour = tuple(int(c) for c in _COLOURS[(t.track_id - 1) % len(_COLOURS)])
+        if t.full_box is not None:
+            x0, y0, x1, y1 = (int(v) for v in t.full_box)
+            cv2.rectangle(image, (x0, y0), (x1, y1), colour, 1)
+        if t.visible_box is not None:
+            x0, y0, x1, y1 = (int(v) for v in t.visible_box)
+            cv2.rectangle(image, (x0, y0), (x1, y1), colour, 2)
+            label = f"{t.track_id} {t.visibility:.2f}" + (" speaking" if t.speaking else "")
+            cv2.putText(image, label, (x0, max(12, y0 - 4)), cv2.FONT_HERSHEY_SIMPLEX, 0.45, colour, 1, cv2.LINE_AA)
+        for a, b in SKELETON_EDGES:
+            if t.landmark_flags[a] == VISIBLE and t.landmark_flags[b] == VISIBLE:
+                pa, pb = (tuple(int(v) for v in t.landmarks[i]) for i in (a, b))
+                cv2.line(image, pa, pb, colour, 2, cv2.LINE_AA)
+        for point, flag in zip(t.landmarks, t.landmark_flags):
+            if flag in (VISIBLE, OCCLUDED):
+                centre = tuple(int(v) for v in point)
+                cv2.circle(image, centre, 3, colour if flag == VISIBLE else (128, 128, 128), -1, cv2.LINE_AA)
+        if t.speaking and t.visible_box is not None and t.landmark_flags[0] != 0:
+            cv2.circle(image, tuple(int(v) for v in t.landmarks[0]), 9, (255, 255, 255), 2, cv2.LINE_AA)
+    return image
+
+
+def sound_panel(sound: SoundMap, config: SoundMapConfig, width: int, height: int) -> np.ndarray:
+    """The heatmap, azimuth left to right as seen from ARI (left of ARI on the left), elevation up."""
+    heat = (np.flipud(sound.heatmap.T)[:, ::-1] * 255).astype(np.uint8)
+    image = cv2.applyColorMap(cv2.resize(heat, (width, height), interpolation=cv2.INTER_NEAREST), cv2.COLORMAP_INFERNO)
+    image = cv2.cvtColor(image, cv2.COLOR_BGR2RGB)
+    (a0, a1), (e0, e1) = config.azimuth_range_rad, config.elevation_range_rad
+    for track, azimuth, elevation in sound.directions:
+        x = int((a1 - azimuth) / (a1 - a0) * width)
+        y = int((e1 - elevation) / (e1 - e0) * height)
+        cv2.drawMarker(image, (x, y), (255, 255, 255), cv2.MARKER_CROSS, 18, 2)
+        cv2.putText(image, str(track), (x + 6, y - 6), cv2.FONT_HERSHEY_SIMPLEX, 0.5, (255, 255, 255), 1, cv2.LINE_AA)
+    cv2.putText(image, "sound map", (8, 20), cv2.FONT_HERSHEY_SIMPLEX, 0.6, (255, 255, 255), 1, cv2.LINE_AA)
+    return image
