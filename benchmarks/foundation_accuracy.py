@@ -10,6 +10,7 @@ import os
 os.environ.setdefault("MUJOCO_GL", "egl")
 
 import numpy as np
+
 from ari_twin.controllers.ari import AriController
 from ari_twin.controllers.play_motion import load_motions
 from ari_twin.sim.motion_library import default_motions_path

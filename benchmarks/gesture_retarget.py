@@ -14,6 +14,7 @@ import time
 os.environ.setdefault("MUJOCO_GL", "egl")
 
 import numpy as np
+
 from ari_twin.base.atomic import atomic_output
 from ari_twin.controllers.play_motion import load_motions
 from ari_twin.gesture_retarget.ari_skeleton import RETARGET_JOINTS

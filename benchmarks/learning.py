@@ -10,6 +10,7 @@ import time
 import gymnasium as gym
 import numpy as np
 import torch
+
 from ari_twin.learning.envs.racer import RacerEnv, RacerTask
 from ari_twin.learning.rl.pearl import PEARL, PEARLConfig
 from ari_twin.learning.rl.sac import SAC, SACConfig

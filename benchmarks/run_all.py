@@ -19,6 +19,7 @@ import mujoco
 import numpy as np
 import pinocchio as pin
 import ruckig
+
 from ari_twin.controllers.ari import AriController
 from ari_twin.controllers.limits import JointLimits
 from ari_twin.controllers.play_motion import load_motions

@@ -12,6 +12,7 @@ import statistics
 import time
 
 import numpy as np
+
 from ari_twin.learning.envs import make_ari_env
 
 STEPS = {"fast": 2000, "physics": 200}

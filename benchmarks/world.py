@@ -19,6 +19,7 @@ import time
 from pathlib import Path
 
 import cv2
+
 from ari_twin.controllers.ari import AriController
 from ari_twin.sim.cameras import _FACES, FisheyeCamera
 from ari_twin.sim.ground_truth import PeopleIndex, people_truth

@@ -6,6 +6,7 @@ import argparse
 import json
 
 import mujoco
+
 from ari_twin.models import SCENE_XML
 from ari_twin.models.ari_v1 import JOINT_LIMITS
 from ari_twin.sim.robot import load_model

@@ -7,6 +7,7 @@ from collections.abc import Sequence
 from pathlib import Path
 
 import numpy as np
+
 from ari_twin.base.errors import AriTwinError
 from ari_twin.controllers.ari import AriController
 from ari_twin.controllers.play_motion import Motion, load_motions

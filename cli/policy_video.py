@@ -15,6 +15,7 @@ from pathlib import Path
 
 import cv2
 import numpy as np
+
 from ari_twin.base.errors import ConfigError
 from ari_twin.learning.envs import ARI_ENVS, make_ari_env
 from ari_twin.learning.envs.reward_families import parse_task_spec

@@ -15,6 +15,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
+
 from ari_twin.base.atomic import atomic_output
 from ari_twin.base.errors import ConfigError
 from ari_twin.controllers.ari import AriController

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import mujoco
 import numpy as np
+
 from ari_twin.controllers.limits import JointLimits, LimitGuard, safe_wheel_velocities
 from ari_twin.sim.robot import AriIndex
 

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
+
 from ari_twin.base.errors import ConfigError
 from ari_twin.controllers.actuators import AriActuators
 from ari_twin.controllers.diff_drive import DiffDriveController, WheelOdometry

@@ -5,6 +5,8 @@ from __future__ import annotations
 from typing import NamedTuple
 
 import numpy as np
+
+from ari_twin.base.geometry import advance_pose
 from ari_twin.models.ari_v1 import (
     BASE_ANGULAR_ACCELERATION_MAX_RAD_S2,
     BASE_ANGULAR_VELOCITY_MAX_RAD_S,
@@ -105,6 +107,5 @@ class WheelOdometry:
             self.reset(wheels)
         step = wheels_to_twist(wheels - self._last_wheels)  # distance [m] and heading change [rad]
         self._last_wheels = wheels.copy()
-        heading = self.pose[2] + step.angular_rad_s / 2
-        self.pose += [step.linear_m_s * np.cos(heading), step.linear_m_s * np.sin(heading), step.angular_rad_s]
+        self.pose = advance_pose(self.pose, step.linear_m_s, step.angular_rad_s)
         return self.pose.copy()

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
+
 from ari_twin.controllers.trajectory import JointTrajectoryController
 
 

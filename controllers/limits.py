@@ -7,6 +7,7 @@ from dataclasses import dataclass
 
 import mujoco
 import numpy as np
+
 from ari_twin.base.errors import ConfigError, ModelError
 from ari_twin.models.ari_v1 import (
     ACCELERATION_LIMIT_RAD_S2,
@@ -60,18 +61,47 @@ class JointLimits:
         margin = np.array([SOFT_LIMIT_MARGIN_RAD[joint_family(n)] for n in self.names])
         return self.lower + margin, self.upper - margin
 
+    def position_bounds(self, soft: bool = False) -> tuple[np.ndarray, np.ndarray]:
+        """The position limits (J,) [rad]: the joints' own, or pulled in by the soft margins."""
+        return self.soft_bounds() if soft else (self.lower, self.upper)
+
+    def step_bounds(self, q_previous: np.ndarray, dt_s: float, soft: bool = False) -> tuple[np.ndarray, np.ndarray]:
+        """Where positions (J,) [rad] may be dt_s after q_previous: inside the position limits and within
+        velocity * dt_s of q_previous. q_previous must lie inside the position bounds (the interval is then
+        never empty)."""
+        lower, upper = self.position_bounds(soft)
+        step = self.velocity * dt_s
+        return np.maximum(lower, q_previous - step), np.minimum(upper, q_previous + step)
+
+    def excess(
+        self, q: np.ndarray, qd: np.ndarray, qdd: np.ndarray | None = None, jerk: np.ndarray | None = None
+    ) -> dict[str, np.ndarray]:
+        """How far samples (N, J) exceed each limit (> 0: over) for position, velocity and, if given,
+        acceleration and jerk; the units of each quantity."""
+        found = {
+            "position": np.maximum(self.lower - q, q - self.upper),
+            "velocity": np.abs(qd) - self.velocity,
+        }
+        if qdd is not None:
+            found["acceleration"] = np.abs(qdd) - self.acceleration
+        if jerk is not None:
+            found["jerk"] = np.abs(jerk) - self.jerk
+        return found
+
     def violations(self, q: np.ndarray, qd: np.ndarray | None = None, tol: float = 1e-9) -> list[str]:
         """Human-readable list of limit violations of positions (..., J) and velocities (..., J)."""
-        found = []
         q = np.atleast_2d(q)
+        speeds = np.zeros_like(q) if qd is None else np.atleast_2d(qd)
+        excess = self.excess(q, speeds)
+        found = []
         for j, name in enumerate(self.names):
-            if (q[:, j] < self.lower[j] - tol).any() or (q[:, j] > self.upper[j] + tol).any():
+            if (excess["position"][:, j] > tol).any():
                 found.append(
                     f"{name}: position {q[:, j].min():.4f}..{q[:, j].max():.4f} outside "
                     f"[{self.lower[j]:.4f}, {self.upper[j]:.4f}] rad"
                 )
-            if qd is not None and (np.abs(np.atleast_2d(qd)[:, j]) > self.velocity[j] + tol).any():
-                found.append(f"{name}: speed {np.abs(np.atleast_2d(qd)[:, j]).max():.3f} > {self.velocity[j]} rad/s")
+            if qd is not None and (excess["velocity"][:, j] > tol).any():
+                found.append(f"{name}: speed {np.abs(speeds[:, j]).max():.3f} > {self.velocity[j]} rad/s")
         return found
 
 
@@ -95,9 +125,7 @@ class LimitGuard:
         """Safe (q, qd) from any (q_ref, qd_ref), each (J,)."""
         lim = self.limits
         q = np.where(np.isfinite(q_ref), q_ref, self._last)
-        q = np.clip(q, lim.lower, lim.upper)
-        step = lim.velocity * self.dt_s
-        q = np.clip(q, self._last - step, self._last + step)
+        q = np.clip(q, *lim.step_bounds(self._last, self.dt_s))
         qd = np.where(np.isfinite(qd_ref), qd_ref, 0.0)
         qd = np.clip(qd, -lim.velocity, lim.velocity)
         self._last = q

@@ -11,6 +11,7 @@ from pathlib import Path
 
 import numpy as np
 import yaml
+
 from ari_twin.base.errors import MotionFileError
 from ari_twin.controllers.limits import JointLimits
 from ari_twin.controllers.trajectory import JointTrajectoryController

@@ -11,6 +11,7 @@ from typing import NamedTuple
 
 import numpy as np
 import ruckig
+
 from ari_twin.base.errors import AriTwinError
 from ari_twin.controllers.limits import JointLimits
 from ari_twin.models.ari_v1 import TRAJECTORY_VELOCITY_FRACTION

@@ -13,6 +13,7 @@ from __future__ import annotations
 import mujoco
 import numpy as np
 import pinocchio as pin
+
 from ari_twin.gesture_retarget.pose_format import BONES
 from ari_twin.models.ari_v1 import ARM_LEFT_JOINTS, ARM_RIGHT_JOINTS, HEAD_JOINTS, HOME_POSITIONS_RAD
 from ari_twin.sim.kinematics import build_pinocchio_model

@@ -17,6 +17,7 @@ from typing import NamedTuple
 
 import mujoco
 import numpy as np
+
 from ari_twin.controllers.limits import JointLimits
 from ari_twin.gesture_retarget.ari_skeleton import R_ARI_PERSON, RETARGET_JOINTS, AriSkeleton
 from ari_twin.gesture_retarget.box_qp import solve_box_qp
@@ -104,9 +105,7 @@ class RetargetIK:
         s = self.settings
         targets = self.targets_in_ari(directions)
         q_previous = np.clip(q_previous, self.lower, self.upper)
-        step_limit = self.limits.velocity * dt_s
-        lower = np.maximum(self.lower, q_previous - step_limit)
-        upper = np.minimum(self.upper, q_previous + step_limit)
+        lower, upper = self.limits.step_bounds(q_previous, dt_s, soft=True)
         q = q_previous.copy()
         home = self.skeleton.home
         regular = s.previous_weight + s.home_weight

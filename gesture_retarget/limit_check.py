@@ -13,6 +13,7 @@ from pathlib import Path
 from typing import NamedTuple
 
 import numpy as np
+
 from ari_twin.base.errors import MotionFileError
 from ari_twin.controllers.joint_trajectory import JointTrajectory, load_trajectory
 from ari_twin.controllers.limits import JointLimits
@@ -41,18 +42,13 @@ def _derivative(values: np.ndarray, t: np.ndarray) -> np.ndarray:
 
 
 def check_trajectory(trajectory: JointTrajectory) -> list[Violation]:
-    """Every limit violation of a trajectory, joint by joint (unknown joints raise KeyError naming them)."""
+    """Every limit violation of a trajectory, joint by joint (unknown joints raise ConfigError naming them)."""
     limits = JointLimits.for_joints(trajectory.joint_names)
     t = trajectory.t
     qd = trajectory.qd if trajectory.qd is not None else _derivative(trajectory.q, t)
     qdd = trajectory.qdd if trajectory.qdd is not None else _derivative(qd, t)
     jerk = _derivative(qdd, t)
-    excess = {
-        "position": np.maximum(limits.lower - trajectory.q, trajectory.q - limits.upper),
-        "velocity": np.abs(qd) - limits.velocity,
-        "acceleration": np.abs(qdd) - limits.acceleration,
-        "jerk": np.abs(jerk) - limits.jerk,
-    }
+    excess = limits.excess(trajectory.q, qd, qdd, jerk)
     bounds = {
         "position": [f"[{lo:.4f}, {hi:.4f}]" for lo, hi in zip(limits.lower, limits.upper)],
         "velocity": [f"{v:g}" for v in limits.velocity],

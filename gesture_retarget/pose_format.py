@@ -12,6 +12,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
+
 from ari_twin.base.atomic import atomic_output
 from ari_twin.base.errors import AriTwinError
 

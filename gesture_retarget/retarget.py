@@ -6,11 +6,12 @@ from dataclasses import dataclass
 
 import mujoco
 import numpy as np
+from tqdm import tqdm
+
 from ari_twin.controllers.joint_trajectory import JointTrajectory
 from ari_twin.gesture_retarget.ik import IKSettings, RetargetIK
 from ari_twin.gesture_retarget.pose_format import PoseSequence
 from ari_twin.gesture_retarget.smoothing import smooth_frames
-from tqdm import tqdm
 
 
 @dataclass(frozen=True)

@@ -11,6 +11,7 @@ by the foundation's trajectory controller (soft-limit clamp, checked plan extrem
 from __future__ import annotations
 
 import numpy as np
+
 from ari_twin.base.errors import ConfigError
 from ari_twin.controllers.joint_trajectory import JointTrajectory
 from ari_twin.controllers.limits import JointLimits

@@ -6,6 +6,7 @@ from pathlib import Path
 
 import cv2
 import numpy as np
+
 from ari_twin.controllers.ari import AriController
 from ari_twin.controllers.joint_trajectory import JointTrajectory
 from ari_twin.gesture_retarget.pose_format import BONES, PoseSequence, directions_to_positions

@@ -114,6 +114,10 @@ WHEEL_VELOCITY_GAIN_NM_S = 60.0  # estimate
 WHEEL_RADIUS_M = 0.125
 WHEEL_SEPARATION_M = 0.44
 BASE_LINK_HEIGHT_M = 0.125
+# The floor footprint in base_footprint: the body sections' widest extent (BODY_SECTIONS_M below),
+# x -0.599..0.159, y +-0.271, as a rectangle's centre and half sizes, rounded out to the centimetre.
+FOOTPRINT_CENTRE_M = (-0.22, 0.0)
+FOOTPRINT_HALF_M = (0.38, 0.271)
 BASE_LINEAR_VELOCITY_MAX_M_S = 1.0
 BASE_LINEAR_VELOCITY_MIN_M_S = -0.2
 BASE_LINEAR_ACCELERATION_MAX_M_S2 = 1.0
@@ -124,7 +128,7 @@ CMD_VEL_TIMEOUT_S = 0.25  # fact table: controllers.mobile_base.cmd_vel_timeout_
 # --- Cameras --------------------------------------------------------------------------------------
 FISHEYE_IMAGE_PX = (1280, 960)
 FISHEYE_HORIZONTAL_FOV_RAD = 3.1415
-FISHEYE_PITCH_UP_RAD = 0.33161255787892263  # 19 deg
+FISHEYE_PITCH_UP_RAD = 0.33161255787892263  # 19 deg up (fact table); ari.xml's fisheye link pitch
 HEAD_CAMERA_IMAGE_PX = (1280, 960)
 HEAD_CAMERA_HORIZONTAL_FOV_RAD = math.radians(80.0)
 # MuJoCo wants the vertical field of view: 2 atan(tan(40 deg) * 960/1280) = 64.2 deg.
@@ -132,6 +136,9 @@ HEAD_CAMERA_VERTICAL_FOV_DEG = math.degrees(
     2 * math.atan(math.tan(HEAD_CAMERA_HORIZONTAL_FOV_RAD / 2) * HEAD_CAMERA_IMAGE_PX[1] / HEAD_CAMERA_IMAGE_PX[0])
 )
 CAMERA_RATE_HZ = 30.0
+
+# --- Microphones (fact table: torso_mic_front_link) ------------------------------------------------
+TORSO_MIC_IN_BASE_LINK_M = (-0.12173, 0.0, 0.80332)
 
 # --- Shape (fact table: shape; measured on the vendor's collision meshes) ----------------------
 TOTAL_HEIGHT_M = 1.65

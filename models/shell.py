@@ -12,6 +12,7 @@ import io
 from pathlib import Path
 
 import numpy as np
+
 from ari_twin.models import ARI_MJCF_DIR
 from ari_twin.models.ari_v1 import BODY_SECTIONS_M
 

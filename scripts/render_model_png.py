@@ -7,6 +7,7 @@ os.environ.setdefault("MUJOCO_GL", "egl")
 import imageio.v2 as imageio
 import mujoco
 import numpy as np
+
 from ari_twin.base.atomic import atomic_output
 from ari_twin.models import ARI_MJCF_DIR
 from ari_twin.sim.robot import load_model, reset_to_home

@@ -15,10 +15,13 @@ from dataclasses import dataclass
 from typing import NamedTuple
 
 import numpy as np
-from ari_twin.base.errors import ConfigError
 
-# torso_mic_front_link in base_link (fact table), plus base_link's 0.125 m above base_footprint.
-MIC_IN_BASE_FOOTPRINT_M = (-0.12173, 0.0, 0.80332 + 0.125)
+from ari_twin.base.errors import ConfigError
+from ari_twin.base.geometry import local_to_world, world_to_local, wrap_angle
+from ari_twin.models.ari_v1 import BASE_LINK_HEIGHT_M, TORSO_MIC_IN_BASE_LINK_M
+
+# ARI's torso microphone in base_footprint: base_link lies BASE_LINK_HEIGHT_M above it.
+MIC_IN_BASE_FOOTPRINT_M = (*TORSO_MIC_IN_BASE_LINK_M[:2], TORSO_MIC_IN_BASE_LINK_M[2] + BASE_LINK_HEIGHT_M)
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -55,11 +58,10 @@ def directions_of_arrival(
     mouths_world: np.ndarray, base_pose: tuple[float, float, float]
 ) -> tuple[np.ndarray, np.ndarray]:
     """Azimuth and elevation [rad] (N,) of points (N, 3) seen from ARI's microphone, base pose (x, y, yaw)."""
-    x, y, yaw = base_pose
-    c, s = np.cos(yaw), np.sin(yaw)
-    mic = np.array([x + c * MIC_IN_BASE_FOOTPRINT_M[0], y + s * MIC_IN_BASE_FOOTPRINT_M[0], MIC_IN_BASE_FOOTPRINT_M[2]])
-    d = np.atleast_2d(mouths_world) - mic
-    forward, left = c * d[:, 0] + s * d[:, 1], -s * d[:, 0] + c * d[:, 1]
+    yaw = base_pose[2]
+    mic_xy = local_to_world(base_pose, np.asarray(MIC_IN_BASE_FOOTPRINT_M[:2]))
+    d = np.atleast_2d(mouths_world) - [*mic_xy, MIC_IN_BASE_FOOTPRINT_M[2]]
+    forward, left = world_to_local((0.0, 0.0, yaw), d[:, :2]).T
     return np.arctan2(left, forward), np.arctan2(d[:, 2], np.hypot(forward, left))
 
 
@@ -90,7 +92,7 @@ def sound_map(
         e = elevation[k] + rng.normal(0.0, config.doa_noise_rad)
         da = centres_a[:, None] - a
         if full_circle:
-            da = np.angle(np.exp(1j * da))  # azimuth wraps around
+            da = wrap_angle(da)  # azimuth wraps around
         de = centres_e[None, :] - e
         heatmap += np.exp(-(da**2 + de**2) / (2 * config.spread_rad**2))
         directions.append((int(track_ids[k]), float(azimuth[k]), float(elevation[k])))

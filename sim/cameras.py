@@ -23,6 +23,7 @@ from typing import NamedTuple, Protocol
 import cv2
 import mujoco
 import numpy as np
+
 from ari_twin.base.errors import ConfigError
 from ari_twin.models.ari_v1 import FISHEYE_HORIZONTAL_FOV_RAD, FISHEYE_IMAGE_PX
 from ari_twin.sim.render_quality import named, prepare_model, set_scene_quality

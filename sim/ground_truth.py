@@ -18,6 +18,7 @@ from typing import NamedTuple
 
 import mujoco
 import numpy as np
+
 from ari_twin.base.atomic import atomic_output
 from ari_twin.sim.cameras import Camera, CameraFrames
 from ari_twin.sim.people.avatar import LANDMARK_NAMES

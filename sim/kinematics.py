@@ -5,6 +5,7 @@ from __future__ import annotations
 import mujoco
 import numpy as np
 import pinocchio as pin
+
 from ari_twin.sim.urdf_export import urdf_string
 
 

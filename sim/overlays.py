@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import cv2
 import numpy as np
+
 from ari_twin.sim.audio import SoundMap, SoundMapConfig
 from ari_twin.sim.ground_truth import OCCLUDED, SKELETON_EDGES, VISIBLE, PersonTruth
 

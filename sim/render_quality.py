@@ -10,6 +10,7 @@ from typing import Literal
 
 import mujoco
 import numpy as np
+
 from ari_twin.base.errors import ConfigError
 
 RenderQuality = Literal["fast", "full"]

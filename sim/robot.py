@@ -8,7 +8,9 @@ from pathlib import Path
 
 import mujoco
 import numpy as np
+
 from ari_twin.base.errors import ModelError
+from ari_twin.base.geometry import yaw_quat
 from ari_twin.models import SCENE_XML
 from ari_twin.models.ari_v1 import HOME_POSITIONS_RAD, POSITION_JOINTS, WHEEL_JOINTS
 
@@ -145,7 +147,7 @@ def reset_to_home(
         data.ctrl[index.arm_head.actuator_ids] = home
         x, y, yaw = base_pose or (0.0, 0.0, 0.0)
         a = index.root_qpos_adr
-        data.qpos[a : a + 7] = [x, y, 0.0, np.cos(yaw / 2), 0.0, 0.0, np.sin(yaw / 2)]
+        data.qpos[a : a + 7] = [x, y, 0.0, *yaw_quat(yaw)]
     mujoco.mj_forward(model, data)
 
 

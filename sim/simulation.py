@@ -6,6 +6,7 @@ from collections.abc import Callable
 
 import mujoco
 import numpy as np
+
 from ari_twin.base.errors import ConfigError, SimulationDivergedError
 from ari_twin.sim.robot import AriIndex, reset_to_home
 

@@ -13,6 +13,7 @@ from pathlib import Path
 
 import mujoco
 import numpy as np
+
 from ari_twin.base.atomic import atomic_output
 from ari_twin.models.ari_v1 import JOINT_LIMITS, WHEEL_VELOCITY_MAX_RAD_S
 from ari_twin.sim.robot import ROOT_BODY

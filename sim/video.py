@@ -8,10 +8,11 @@ from pathlib import Path
 import imageio.v2 as imageio
 import mujoco
 import numpy as np
+from tqdm import tqdm
+
 from ari_twin.base.atomic import atomic_output
 from ari_twin.base.errors import ConfigError
 from ari_twin.sim.render_quality import RenderQuality, named, prepare_model, set_scene_quality
-from tqdm import tqdm
 
 
 class OffscreenRenderer:

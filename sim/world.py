@@ -12,20 +12,20 @@ from typing import Literal, get_args
 
 import mujoco
 import numpy as np
+from dm_control import mjcf
+
 from ari_twin.base.errors import ConfigError
+from ari_twin.base.geometry import local_to_world, yaw_quat
 from ari_twin.models import ARI_XML
+from ari_twin.models.ari_v1 import FOOTPRINT_CENTRE_M, FOOTPRINT_HALF_M
 from ari_twin.sim.people.avatar import SEGMENTS, PersonLook, add_avatar, matrices_to_quats, pose_segments, sample_look
 from ari_twin.sim.people.crowd import Crowd, CrowdParameters, Rectangle
 from ari_twin.sim.simulation import Simulation, control_substeps
-from dm_control import mjcf
 
 Scenario = Literal["reception", "waiting_room", "corridor"]
 SCENARIOS: tuple[str, ...] = get_args(Scenario)
 ROBOT_PREFIX = "ari/"
 WALL_HEIGHT_M = 2.6
-# ARI's footprint in base_footprint: the body sections' widest extent, x -0.599..0.159, y +-0.271 (fact table).
-ROBOT_FOOTPRINT_CENTRE_M = (-0.22, 0.0)
-ROBOT_FOOTPRINT_HALF_M = (0.38, 0.271)
 # Furniture: footprint half sizes (x, y) and height [m], our estimates of common pieces.
 FURNITURE = {
     "reception_desk": ((0.9, 0.35), 1.05),
@@ -103,7 +103,7 @@ class WorldConfig:
 def _free_area(config: WorldConfig) -> float:
     lx, ly = config.room_size_m  # type: ignore[misc]
     taken = sum(4 * np.prod(FURNITURE[p.kind][0]) for p in config.furniture or ())
-    return float(max(0.0, (lx - 1.2) * (ly - 1.2) - taken - 4 * np.prod(ROBOT_FOOTPRINT_HALF_M)))
+    return float(max(0.0, (lx - 1.2) * (ly - 1.2) - taken - 4 * np.prod(FOOTPRINT_HALF_M)))
 
 
 def scenario_furniture(scenario: str, room: tuple[float, float]) -> tuple[FurniturePiece, ...]:
@@ -139,8 +139,9 @@ def scenario_furniture(scenario: str, room: tuple[float, float]) -> tuple[Furnit
 def _add_furniture(worldbody: mjcf.Element, piece: FurniturePiece, index: int) -> None:
     (hx, hy), height = FURNITURE[piece.kind]
     wood, metal, green = (0.55, 0.38, 0.22, 1), (0.35, 0.36, 0.38, 1), (0.2, 0.5, 0.22, 1)
-    quat = [np.cos(piece.yaw / 2), 0, 0, np.sin(piece.yaw / 2)]
-    body = worldbody.add("body", name=f"furniture{index}_{piece.kind}", pos=[*piece.centre, 0], quat=quat)
+    body = worldbody.add(
+        "body", name=f"furniture{index}_{piece.kind}", pos=[*piece.centre, 0], quat=yaw_quat(piece.yaw)
+    )
     if piece.kind == "plant":
         body.add("geom", type="cylinder", size=[0.2, 0.2], pos=[0, 0, 0.2], rgba=(0.6, 0.35, 0.25, 1))
         body.add("geom", type="ellipsoid", size=[hx, hy, 0.45], pos=[0, 0, 0.85], rgba=green)
@@ -253,7 +254,7 @@ def build_world_mjcf(config: WorldConfig, looks: list[PersonLook]) -> mjcf.RootE
     x, y, yaw = config.robot_pose  # type: ignore[misc]
     frame = world.attach(robot)
     frame.pos = [x, y, 0.0]
-    frame.quat = [np.cos(yaw / 2), 0, 0, np.sin(yaw / 2)]
+    frame.quat = yaw_quat(yaw)
     frame.add("freejoint", name="free_joint")
     for k, look in enumerate(looks):
         add_avatar(world, f"person{k}", look)
@@ -278,10 +279,8 @@ def sample_people_looks(config: WorldConfig) -> list[PersonLook]:
 
 def footprint_at(base_pose: tuple[float, float, float]) -> Rectangle:
     """ARI's footprint on the floor at a planar pose (x [m], y [m], yaw [rad])."""
-    x, y, yaw = base_pose
-    c, s = np.cos(yaw), np.sin(yaw)
-    cx, cy = ROBOT_FOOTPRINT_CENTRE_M
-    return Rectangle((x + c * cx - s * cy, y + s * cx + c * cy), ROBOT_FOOTPRINT_HALF_M, yaw)
+    centre = local_to_world(base_pose, np.asarray(FOOTPRINT_CENTRE_M))
+    return Rectangle((float(centre[0]), float(centre[1])), FOOTPRINT_HALF_M, base_pose[2])
 
 
 def make_crowd(

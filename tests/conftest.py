@@ -11,6 +11,7 @@ from pathlib import Path
 import mujoco
 import pytest
 import yaml
+
 from ari_twin.models import ARI_XML, SCENE_XML
 from ari_twin.sim.robot import load_model
 from ari_twin.sim.simulation import Simulation

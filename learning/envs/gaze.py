@@ -21,6 +21,7 @@ from typing import Any, ClassVar
 
 import gymnasium as gym
 import numpy as np
+
 from ari_twin.controllers.diff_drive import Twist
 from ari_twin.learning.envs.head_view import (
     HEATMAP_CELLS,

@@ -19,6 +19,8 @@ from dataclasses import dataclass
 
 import mujoco
 import numpy as np
+
+from ari_twin.base.geometry import rot2d
 from ari_twin.models import ARI_XML
 from ari_twin.models.ari_v1 import HEAD_CAMERA_HORIZONTAL_FOV_RAD, HEAD_CAMERA_VERTICAL_FOV_DEG, JOINT_LIMITS
 from ari_twin.sim.audio import SoundMapConfig
@@ -94,8 +96,8 @@ class HeadCameraKinematics:
     def optical_in_world(self, base_pose: np.ndarray, pan_rad: float, tilt_rad: float) -> tuple[np.ndarray, np.ndarray]:
         """The optical frame in the world for ARI's planar pose (x [m], y [m], yaw [rad])."""
         position, rotation = self.optical_in_base(pan_rad, tilt_rad)
-        c, s = np.cos(base_pose[2]), np.sin(base_pose[2])
-        yaw = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+        yaw = np.eye(3)
+        yaw[:2, :2] = rot2d(float(base_pose[2]))
         return yaw @ position + [base_pose[0], base_pose[1], 0.0], yaw @ rotation
 
 

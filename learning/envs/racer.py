@@ -20,6 +20,8 @@ from typing import ClassVar
 import gymnasium as gym
 import numpy as np
 
+from ari_twin.base.geometry import wrap_angle
+
 MARKERS = np.array([[0.25, 0.25], [0.75, 0.4], [0.4, 0.8]])
 SPEED = 0.02
 TURN_RATE_RAD = 0.25
@@ -79,7 +81,7 @@ _ANGLES = np.arange(ORIENTATION_RBFS) * 2 * np.pi / ORIENTATION_RBFS
 def encode_state(position: np.ndarray, heading: float) -> np.ndarray:
     """The 120-number state: 100 position RBFs (toroidal distance) then 20 orientation RBFs."""
     position_code = np.exp(-(torus_distance(position[None, :], _CENTRES) ** 2) / (2 * POSITION_RBF_WIDTH**2))
-    dtheta = np.angle(np.exp(1j * (heading - _ANGLES)))
+    dtheta = wrap_angle(heading - _ANGLES)
     heading_code = np.exp(-(dtheta**2) / (2 * (2 * np.pi / ORIENTATION_RBFS) ** 2))
     return np.concatenate([position_code, heading_code]).astype(np.float32)
 
@@ -117,7 +119,7 @@ class RacerEnv(gym.Env):
             raise ValueError(f"racer action must be 0, 1 or 2, got {action!r}")
         command = (0.0, TURN_RATE_RAD, -TURN_RATE_RAD)[int(action)]
         self._turn = MOMENTUM * self._turn + (1 - MOMENTUM) * command
-        self._heading = float(np.angle(np.exp(1j * (self._heading + self._turn))))
+        self._heading = wrap_angle(self._heading + self._turn)
         self._position = (self._position + SPEED * np.array([np.cos(self._heading), np.sin(self._heading)])) % 1.0
         features = features_of(self._position)
         reward = float(self.task.reward(features))

@@ -18,6 +18,7 @@ from pathlib import Path
 from typing import Literal
 
 import numpy as np
+
 from ari_twin.base.errors import ConfigError
 
 Family = Literal["convex", "mlp"]

@@ -24,6 +24,7 @@ from typing import Any, ClassVar
 
 import gymnasium as gym
 import numpy as np
+
 from ari_twin.controllers.diff_drive import Twist
 from ari_twin.learning.envs.reward_families import Task
 from ari_twin.learning.envs.social_rewards import (

@@ -16,6 +16,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+
 from ari_twin.sim.people.crowd import Rectangle
 from ari_twin.sim.people.social_force import SocialForceParameters
 from ari_twin.sim.people.vector_math import row_norms

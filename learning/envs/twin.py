@@ -17,7 +17,9 @@ from abc import ABC, abstractmethod
 from typing import Literal
 
 import numpy as np
+
 from ari_twin.base.errors import ConfigError
+from ari_twin.base.geometry import advance_pose, wrap_angle
 from ari_twin.controllers.ari import AriController
 from ari_twin.controllers.diff_drive import DiffDriveController, Twist, wheels_to_twist
 from ari_twin.controllers.limits import JointLimits
@@ -112,14 +114,9 @@ class KinematicTwin(Twin):
         room = np.asarray(self.config.room_size_m)
         for _ in range(BASE_SUBSTEPS):
             self._twist = wheels_to_twist(self._base.update())
-            heading = self._pose[2] + self._twist.angular_rad_s * dt / 2  # midpoint rule
-            self._pose += [
-                self._twist.linear_m_s * dt * np.cos(heading),
-                self._twist.linear_m_s * dt * np.sin(heading),
-                self._twist.angular_rad_s * dt,
-            ]
+            self._pose = advance_pose(self._pose, self._twist.linear_m_s * dt, self._twist.angular_rad_s * dt)
             self._pose[:2] = np.clip(self._pose[:2], ROOM_MARGIN_M, room - ROOM_MARGIN_M)
-        self._pose[2] = np.angle(np.exp(1j * self._pose[2]))
+        self._pose[2] = wrap_angle(self._pose[2])
 
     def robot_pose(self) -> np.ndarray:
         return self._pose.copy()

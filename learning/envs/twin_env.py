@@ -8,6 +8,7 @@ from typing import Any
 
 import gymnasium as gym
 import numpy as np
+
 from ari_twin.learning.envs.reward_families import Family, Task, sample_tasks
 from ari_twin.learning.envs.twin import Fidelity, Twin, make_twin
 from ari_twin.sim.world import WorldConfig

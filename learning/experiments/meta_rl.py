@@ -21,11 +21,12 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 import torch
+from tqdm import tqdm
+
 from ari_twin.learning.rl.pearl import PEARL, PEARLConfig
 from ari_twin.learning.rl.replay import ReplayBuffer
 from ari_twin.learning.rl.sac import SAC, SACConfig
 from ari_twin.learning.rl.spaces import check_spaces
-from tqdm import tqdm
 
 CONDITIONINGS = ("pearl", "rbf", "matched")
 

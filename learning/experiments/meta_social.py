@@ -20,7 +20,10 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
+from tqdm import tqdm
+
 from ari_twin.base.atomic import atomic_output
+from ari_twin.base.geometry import wrap_angle
 from ari_twin.learning.envs import ari_env_class, make_ari_env
 from ari_twin.learning.envs.reward_families import sample_tasks
 from ari_twin.learning.experiments import meta_rl
@@ -29,7 +32,6 @@ from ari_twin.learning.experiments.meta_rl import MetaConfig
 from ari_twin.learning.experiments.plotting import new_axes, save_figure
 from ari_twin.learning.experiments.runner import run_jobs
 from ari_twin.learning.experiments.tensorboard import run_writer
-from tqdm import tqdm
 
 # name: (environment, reward family, latent d, RBF units k) from D6.5, and our reward scale: gaze
 # returns are about 100 times the point robot's, for which PEARL's reward scale 5 was set.
@@ -136,7 +138,7 @@ def reference_returns(name: str, meta: MetaConfig, seed: int = 0) -> dict[str, f
 
     def go_to_goal(_: np.ndarray) -> np.ndarray:
         x, y, yaw = env.twin.robot_pose()
-        bearing = np.angle(np.exp(1j * (np.arctan2(env.goal[1] - y, env.goal[0] - x) - yaw)))
+        bearing = wrap_angle(np.arctan2(env.goal[1] - y, env.goal[0] - x) - yaw)
         return np.array([np.clip(2.0 * bearing, -1, 1), max(0.0, np.cos(bearing)) ** 4])
 
     policies = {"still": still, "random": random, **({"go_to_goal": go_to_goal} if env_name == "social-nav" else {})}

@@ -16,6 +16,8 @@ import json
 from pathlib import Path
 
 import numpy as np
+from tqdm import tqdm
+
 from ari_twin.base.atomic import atomic_output
 from ari_twin.learning.envs.point_robot import PointRobotEnv, sample_goal_angles
 from ari_twin.learning.experiments import meta_rl
@@ -24,7 +26,6 @@ from ari_twin.learning.experiments.meta_rl import MetaConfig
 from ari_twin.learning.experiments.plotting import new_axes, save_figure
 from ari_twin.learning.experiments.runner import run_jobs
 from ari_twin.learning.experiments.tensorboard import run_writer
-from tqdm import tqdm
 
 
 def _tasks(config: MetaConfig) -> tuple[list[float], list[float]]:

@@ -18,6 +18,8 @@ from pathlib import Path
 
 import numpy as np
 import torch
+from tqdm import tqdm
+
 from ari_twin.base.atomic import atomic_output
 from ari_twin.learning.envs.racer import EPISODE_STEPS, RacerEnv, RacerTask
 from ari_twin.learning.experiments.configs import resolve_config
@@ -26,7 +28,6 @@ from ari_twin.learning.experiments.runner import run_jobs
 from ari_twin.learning.experiments.tensorboard import run_writer
 from ari_twin.learning.rl.spaces import check_spaces
 from ari_twin.learning.rl.successor import ALGORITHMS, TransferConfig, make_agent
-from tqdm import tqdm
 
 
 @dataclass(frozen=True, kw_only=True)

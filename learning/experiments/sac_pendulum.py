@@ -19,6 +19,8 @@ from pathlib import Path
 import gymnasium as gym
 import numpy as np
 import torch
+from tqdm import tqdm
+
 from ari_twin.base.atomic import atomic_output
 from ari_twin.learning.experiments.configs import resolve_config
 from ari_twin.learning.experiments.plotting import new_axes, save_figure
@@ -27,7 +29,6 @@ from ari_twin.learning.experiments.tensorboard import run_writer
 from ari_twin.learning.rl.replay import ReplayBuffer
 from ari_twin.learning.rl.sac import SAC, SACConfig
 from ari_twin.learning.rl.spaces import check_spaces
-from tqdm import tqdm
 
 
 @dataclass(frozen=True, kw_only=True)

@@ -10,6 +10,7 @@ import pickle
 from pathlib import Path
 
 import torch
+
 from ari_twin.base.atomic import atomic_output
 from ari_twin.base.errors import AriTwinError
 

@@ -20,6 +20,8 @@ from typing import Literal
 
 import numpy as np
 import torch
+from torch import nn
+
 from ari_twin.learning.rl.checkpoint import CheckpointError, read_checkpoint, restore_modules, save_checkpoint
 from ari_twin.learning.rl.networks import mlp
 from ari_twin.learning.rl.sac import (
@@ -30,7 +32,6 @@ from ari_twin.learning.rl.sac import (
     save_soft_actor_critic,
     soft_update,
 )
-from torch import nn
 
 Conditioning = Literal["pearl", "rbf", "matched"]
 

@@ -12,9 +12,10 @@ from pathlib import Path
 
 import numpy as np
 import torch
+from torch import nn
+
 from ari_twin.learning.rl.checkpoint import CheckpointError, load_checkpoint, restore_modules, save_checkpoint
 from ari_twin.learning.rl.networks import mlp
-from torch import nn
 
 LOG_STD_RANGE = (-20.0, 2.0)
 

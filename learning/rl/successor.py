@@ -23,11 +23,12 @@ from typing import Literal
 
 import numpy as np
 import torch
+from torch import nn
+
 from ari_twin.learning.envs.racer import RacerTask
 from ari_twin.learning.rl.checkpoint import load_checkpoint, restore_modules, save_checkpoint
 from ari_twin.learning.rl.networks import PerActionMLP, mlp
 from ari_twin.learning.rl.replay import ReplayBuffer
-from torch import nn
 
 Algorithm = Literal["QL", "SF-QL", "SFR-QL"]
 ALGORITHMS: tuple[str, ...] = ("QL", "SF-QL", "SFR-QL")

@@ -16,8 +16,9 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from ari_twin.sim.people.vector_math import clamp
 from dm_control import mjcf
+
+from ari_twin.sim.people.vector_math import clamp
 
 # Segment lengths and widths as fractions of height (Drillis and Contini 1966).
 PELVIS_HEIGHT = 0.530

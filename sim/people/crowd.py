@@ -15,6 +15,8 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
+
+from ari_twin.base.geometry import local_to_world, rot2d, world_to_local, wrap_angle
 from ari_twin.sim.people.avatar import CrowdPose
 from ari_twin.sim.people.social_force import (
     SocialForceParameters,
@@ -59,11 +61,9 @@ class Rectangle:
 
     def closest_points(self, points: np.ndarray) -> np.ndarray:
         """Closest point of the rectangle (its inside included) to each of points (N, 2)."""
-        c, s = np.cos(self.yaw), np.sin(self.yaw)
-        rotation = np.array([[c, -s], [s, c]])
-        local = (points - self.centre) @ rotation
+        local = world_to_local((*self.centre, self.yaw), points)
         clamped = clamp(local, -np.asarray(self.half_size), np.asarray(self.half_size))
-        return clamped @ rotation.T + self.centre
+        return local_to_world((*self.centre, self.yaw), clamped)
 
     def contains(self, points: np.ndarray, margin: float = 0.0) -> np.ndarray:
         """Whether points (N, 2) lie within `margin` of the rectangle."""
@@ -97,7 +97,7 @@ class RectangleSet:
         self.centres = np.array([r.centre for r in rectangles], float).reshape(-1, 2)
         self.half = np.array([r.half_size for r in rectangles], float).reshape(-1, 2)
         yaw = np.array([r.yaw for r in rectangles], float)
-        self.rotations = np.stack([np.cos(yaw), -np.sin(yaw), np.sin(yaw), np.cos(yaw)], -1).reshape(-1, 2, 2)
+        self.rotations = rot2d(yaw).reshape(-1, 2, 2)
 
     def closest_points(self, points: np.ndarray) -> np.ndarray:
         """Closest point of every rectangle to every point: (N, M, 2) for points (N, 2)."""
@@ -371,7 +371,7 @@ class Crowd:
             if g >= 0:
                 to_centre = self.groups[g].centre - self.position[person]
                 target[person] = np.arctan2(to_centre[1], to_centre[0])
-        turn = np.angle(np.exp(1j * (target - self.heading)))
+        turn = wrap_angle(target - self.heading)
         self.heading = self.heading + clamp(turn, -3.0 * dt_s, 3.0 * dt_s)  # at most 3 rad/s
 
     def _update_attention(self, dt_s: float, robot_xy: np.ndarray | None) -> None:
@@ -386,6 +386,6 @@ class Crowd:
                 look_at[listeners] = self.position[group.speaker]
         direction = look_at - self.position
         bearing = np.arctan2(direction[:, 1], direction[:, 0])
-        target_yaw = np.where(np.isnan(bearing), 0.0, np.angle(np.exp(1j * (bearing - self.heading))))
+        target_yaw = np.where(np.isnan(bearing), 0.0, wrap_angle(bearing - self.heading))
         target_yaw = clamp(target_yaw, -np.radians(70), np.radians(70))
         self.head_yaw += clamp(target_yaw - self.head_yaw, -4.0 * dt_s, 4.0 * dt_s)

@@ -12,6 +12,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+
 from ari_twin.sim.people.vector_math import clamp, row_norms
 
 

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import pytest
+
 from ari_twin.base.atomic import atomic_output
 
 

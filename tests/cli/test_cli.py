@@ -8,8 +8,8 @@ import sys
 
 import imageio.v3 as iio
 import pytest
-from ari_twin.cli.main import main
 
+from ari_twin.cli.main import main
 from tests.conftest import FIXTURES
 
 

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+
 from ari_twin.controllers.ari import AriController
 from ari_twin.controllers.diff_drive import DiffDriveController, Twist, WheelOdometry, twist_to_wheels, wheels_to_twist
 from ari_twin.models import ari_v1

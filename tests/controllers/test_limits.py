@@ -4,14 +4,15 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
 from ari_twin.base.errors import ConfigError
 from ari_twin.controllers.actuators import AriActuators
 from ari_twin.controllers.limits import JointLimits, LimitGuard, safe_wheel_velocities
 from ari_twin.models import ari_v1
 from ari_twin.sim.robot import load_model
 from ari_twin.sim.simulation import Simulation
-from hypothesis import given, settings
-from hypothesis import strategies as st
 
 LIMITS = JointLimits.for_joints(ari_v1.POSITION_JOINTS)
 DT = 0.01

@@ -4,11 +4,11 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+
 from ari_twin.base.errors import MotionFileError
 from ari_twin.controllers.ari import AriController
 from ari_twin.controllers.play_motion import load_motions, parse_motions, waypoint_velocities
 from ari_twin.sim.motion_library import TWIN_MOTIONS
-
 from tests.conftest import FIXTURES
 
 RMS_LIMIT_RAD = 0.03

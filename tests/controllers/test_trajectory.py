@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
+
 from ari_twin.controllers.head import HeadController
 from ari_twin.controllers.limits import JointLimits
 from ari_twin.controllers.trajectory import JointTrajectoryController

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+
 from ari_twin.gesture_retarget.ari_skeleton import RETARGET_JOINTS
 from ari_twin.gesture_retarget.ik import RetargetIK
 from ari_twin.models.ari_v1 import HOME_POSITIONS_RAD

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+
 from ari_twin.gesture_retarget.box_qp import solve_box_qp
 
 

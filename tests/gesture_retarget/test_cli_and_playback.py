@@ -6,13 +6,13 @@ import json
 
 import imageio.v3 as iio
 import numpy as np
+
 from ari_twin.cli.main import main
 from ari_twin.controllers.ari import AriController
 from ari_twin.controllers.joint_trajectory import JointTrajectory, load_trajectory, save_trajectory
 from ari_twin.gesture_retarget.ari_skeleton import RETARGET_JOINTS
 from ari_twin.gesture_retarget.pose_format import PoseSequence, save_poses
 from ari_twin.gesture_retarget.retarget import retarget
-
 from tests.conftest import FIXTURES
 from tests.gesture_retarget.conftest import smooth_random_joint_frames
 

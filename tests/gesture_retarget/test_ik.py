@@ -3,6 +3,10 @@
 from __future__ import annotations
 
 import numpy as np
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from hypothesis.extra.numpy import arrays
+
 from ari_twin.controllers.play_motion import load_motions
 from ari_twin.gesture_retarget.ari_skeleton import R_ARI_PERSON, RETARGET_JOINTS
 from ari_twin.gesture_retarget.ik import body_frame_directions
@@ -11,10 +15,6 @@ from ari_twin.gesture_retarget.pose_format import PoseSequence
 from ari_twin.gesture_retarget.retarget import retarget
 from ari_twin.models.ari_v1 import HOME_POSITIONS_RAD
 from ari_twin.sim.robot import load_model
-from hypothesis import given, settings
-from hypothesis import strategies as st
-from hypothesis.extra.numpy import arrays
-
 from tests.gesture_retarget.conftest import smooth_random_joint_frames
 
 FPS = 15.0

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+
 from ari_twin.base.errors import ConfigError, MotionFileError
 from ari_twin.controllers.joint_trajectory import JointTrajectory, load_trajectory, save_trajectory
 from ari_twin.controllers.play_motion import parse_motions
@@ -15,7 +16,6 @@ from ari_twin.gesture_retarget.limit_check import (
     violations_json,
     violations_table,
 )
-
 from tests.conftest import FIXTURES
 
 

@@ -6,6 +6,7 @@ import json
 
 import numpy as np
 import pytest
+
 from ari_twin.gesture_retarget.pose_format import (
     BONES,
     PoseFormatError,

@@ -4,12 +4,12 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+
 from ari_twin.base.errors import ConfigError
 from ari_twin.controllers.limits import JointLimits
 from ari_twin.gesture_retarget.ari_skeleton import RETARGET_JOINTS
 from ari_twin.gesture_retarget.limit_check import check_trajectory
 from ari_twin.gesture_retarget.smoothing import SMOOTHING_RATE_HZ, frame_velocities, smooth_frames
-
 from tests.gesture_retarget.conftest import smooth_random_joint_frames
 
 FPS = 15.0

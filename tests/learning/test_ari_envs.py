@@ -2,11 +2,13 @@
 
 from __future__ import annotations
 
-import ari_twin.learning.envs  # noqa: F401  (registers the ids)
 import gymnasium as gym
 import mujoco
 import numpy as np
 import pytest
+from gymnasium.utils.env_checker import check_env
+
+import ari_twin.learning.envs  # noqa: F401  (registers the ids)
 from ari_twin.base.errors import ConfigError
 from ari_twin.controllers.diff_drive import Twist
 from ari_twin.learning.envs import make_ari_env
@@ -16,7 +18,6 @@ from ari_twin.learning.envs.social_nav import AriSocialNavEnv, action_to_twist
 from ari_twin.learning.envs.twin import KinematicTwin, PhysicsTwin, make_twin
 from ari_twin.models.ari_v1 import BASE_ANGULAR_VELOCITY_MAX_RAD_S
 from ari_twin.sim.ground_truth import PeopleIndex
-from gymnasium.utils.env_checker import check_env
 
 ENVS = ("AriGaze-v0", "AriSocialNav-v0")
 

@@ -8,6 +8,7 @@ import sys
 
 import imageio.v3 as iio
 import pytest
+
 from ari_twin.cli.main import main
 from ari_twin.cli.policy_video import PolicyRun, load_policy_for, run_policy
 from ari_twin.learning.rl.checkpoint import CheckpointError

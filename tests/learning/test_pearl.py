@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 import torch
+
 from ari_twin.learning.envs.point_robot import PointRobotEnv
 from ari_twin.learning.experiments.pearl_point_robot import MetaConfig, meta_train
 from ari_twin.learning.rl.pearl import PEARL, ContextEncoder, PEARLConfig, RBFLayer, task_conditioning

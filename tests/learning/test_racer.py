@@ -2,12 +2,13 @@
 
 from __future__ import annotations
 
-import ari_twin.learning.envs  # noqa: F401  (registers Racer-v0)
 import gymnasium as gym
 import numpy as np
 import pytest
-from ari_twin.learning.envs.racer import MARKERS, RacerEnv, RacerTask, encode_state, features_of, torus_distance
 from gymnasium.utils.env_checker import check_env
+
+import ari_twin.learning.envs  # noqa: F401  (registers Racer-v0)
+from ari_twin.learning.envs.racer import MARKERS, RacerEnv, RacerTask, encode_state, features_of, torus_distance
 
 
 def test_contract_and_check_env():

@@ -6,6 +6,7 @@ import json
 
 import numpy as np
 import pytest
+
 from ari_twin.base.errors import ConfigError
 from ari_twin.learning.envs.reward_families import (
     ConvexTask,

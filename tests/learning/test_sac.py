@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 import torch
+
 from ari_twin.learning.rl.sac import SAC, CheckpointError, SACConfig, SquashedGaussianActor
 
 SMALL = SACConfig(hidden=(32, 32), batch_size=16)

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+
 from ari_twin.learning.envs.gaze import gaze_reward_components
 from ari_twin.learning.envs.social_rewards import (
     NavigationRecorder,

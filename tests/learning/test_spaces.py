@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import gymnasium as gym
 import pytest
+
 from ari_twin.learning.rl.spaces import check_spaces
 
 BOX = gym.spaces.Box(-1, 1, shape=(3,))

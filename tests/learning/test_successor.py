@@ -10,6 +10,7 @@ import sys
 import numpy as np
 import pytest
 import torch
+
 from ari_twin.learning.envs.racer import RacerTask
 from ari_twin.learning.experiments.racer_transfer import RacerTransferConfig, task_sequence
 from ari_twin.learning.rl.networks import PerActionMLP

@@ -7,6 +7,7 @@ import math
 import mujoco
 import numpy as np
 import pytest
+
 from ari_twin.models import ari_v1
 
 
@@ -52,3 +53,18 @@ def test_armature_matches_constants(robot_model):
 def test_joint_family_rejects_unknown_joints():
     with pytest.raises(KeyError, match="arm_left_5_joint"):
         ari_v1.joint_family("arm_left_5_joint")
+
+
+def test_the_fisheye_link_is_pitched_up_by_the_constant(robot_model):
+    body = robot_model.body("front_fisheye_camera_link")
+    rotation = np.zeros(9)
+    mujoco.mju_quat2Mat(rotation, body.quat)
+    pitch = math.atan2(-rotation.reshape(3, 3)[2, 0], rotation.reshape(3, 3)[0, 0])
+    assert -pitch == pytest.approx(ari_v1.FISHEYE_PITCH_UP_RAD, abs=1e-12)  # about -y: up is negative pitch
+
+
+def test_the_footprint_covers_every_body_section():
+    (cx, cy), (hx, hy) = ari_v1.FOOTPRINT_CENTRE_M, ari_v1.FOOTPRINT_HALF_M
+    for _, x_min, x_max, y_min, y_max in ari_v1.BODY_SECTIONS_M:
+        assert cx - hx <= x_min and x_max <= cx + hx
+        assert cy - hy <= y_min and y_max <= cy + hy

@@ -5,9 +5,9 @@ from __future__ import annotations
 import mujoco
 import numpy as np
 import pytest
+
 from ari_twin.models import ari_v1
 from ari_twin.models.shell import SHELL_OBJ, collision_boxes, shell_obj_text
-
 from tests.fact_kinematics import link_pose
 
 # Our site -> the vendor frame it stands for.

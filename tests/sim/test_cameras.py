@@ -6,6 +6,7 @@ import cv2
 import mujoco
 import numpy as np
 import pytest
+
 from ari_twin.base.errors import ConfigError
 from ari_twin.sim.cameras import _FACE_PAD, FisheyeCamera, KannalaBrandtLens, PinholeCamera
 

@@ -7,10 +7,10 @@ import numpy as np
 import pinocchio as pin
 import pytest
 import yourdfpy
+
 from ari_twin.models import ari_v1
 from ari_twin.sim.kinematics import build_pinocchio_model, pinocchio_configuration
 from ari_twin.sim.urdf_export import fixed_joint_name, quat_to_rpy, write_urdf
-
 from tests.fact_kinematics import rpy_matrix
 
 

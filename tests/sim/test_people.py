@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+
 from ari_twin.sim.people.avatar import CrowdPose, _rot, matrices_to_quats, pose_segments, sample_look
 from ari_twin.sim.people.crowd import Crowd, Rectangle
 from ari_twin.sim.people.social_force import SocialForceParameters, goal_forces, obstacle_forces, people_forces

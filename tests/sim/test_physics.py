@@ -5,6 +5,7 @@ from __future__ import annotations
 import mujoco
 import numpy as np
 import pytest
+
 from ari_twin.base.errors import ConfigError, ModelError, SimulationDivergedError
 from ari_twin.controllers.ari import AriController
 from ari_twin.models import ARI_MJCF_DIR

@@ -8,6 +8,7 @@ import imageio.v3 as iio
 import mujoco
 import numpy as np
 import pytest
+
 from ari_twin.base.errors import ConfigError
 from ari_twin.cli.render import RenderRequest, render_world
 from ari_twin.sim.audio import SoundMapConfig, bin_centres, directions_of_arrival, sound_map
