@@ -6,6 +6,7 @@ Angles in radians, positions in metres, planar poses (x [m], y [m], yaw [rad]) i
 
 from __future__ import annotations
 
+import math
 from typing import TypeVar
 
 import numpy as np
@@ -15,8 +16,9 @@ _Angle = TypeVar("_Angle", float, np.ndarray)
 
 def wrap_angle(angle_rad: _Angle) -> _Angle:
     """The same angle in (-pi, pi] [rad]; floats stay floats, arrays keep their shape."""
-    wrapped = np.angle(np.exp(1j * np.asarray(angle_rad, float)))
-    return float(wrapped) if np.ndim(wrapped) == 0 else wrapped  # type: ignore[return-value]
+    if isinstance(angle_rad, np.ndarray):
+        return np.angle(np.exp(1j * angle_rad))
+    return math.atan2(math.sin(angle_rad), math.cos(angle_rad))  # the same as np.angle, for one number
 
 
 def yaw_quat(yaw_rad: float) -> np.ndarray:
@@ -26,20 +28,21 @@ def yaw_quat(yaw_rad: float) -> np.ndarray:
 
 def rot2d(yaw_rad: float | np.ndarray) -> np.ndarray:
     """Rotation matrices (..., 2, 2) that turn planar vectors by yaw_rad counter-clockwise."""
+    if not isinstance(yaw_rad, np.ndarray) or yaw_rad.ndim == 0:  # one angle, kept cheap (the crowd's loop)
+        c, s = math.cos(yaw_rad), math.sin(yaw_rad)
+        return np.array([[c, -s], [s, c]])
     c, s = np.cos(yaw_rad), np.sin(yaw_rad)
     return np.stack([np.stack([c, -s], -1), np.stack([s, c], -1)], -2)
 
 
 def local_to_world(pose: tuple[float, float, float] | np.ndarray, point_local: np.ndarray) -> np.ndarray:
     """Points (..., 2) given in the frame of planar `pose`, expressed in the world [m]."""
-    x, y, yaw = pose
-    return np.asarray(point_local, float) @ rot2d(float(yaw)).T + [x, y]
+    return np.asarray(point_local, float) @ rot2d(float(pose[2])).T + (pose[0], pose[1])
 
 
 def world_to_local(pose: tuple[float, float, float] | np.ndarray, point_world: np.ndarray) -> np.ndarray:
     """Points (..., 2) in the world, expressed in the frame of planar `pose` [m]."""
-    x, y, yaw = pose
-    return (np.asarray(point_world, float) - [x, y]) @ rot2d(float(yaw))
+    return (np.asarray(point_world, float) - (pose[0], pose[1])) @ rot2d(float(pose[2]))
 
 
 def advance_pose(pose: np.ndarray, distance_m: float, turn_rad: float) -> np.ndarray:

@@ -10,7 +10,7 @@ smoothly on video.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import cv2
@@ -22,12 +22,11 @@ from ari_twin.learning.envs.reward_families import parse_task_spec
 from ari_twin.learning.experiments.meta_rl import infer_task
 from ari_twin.learning.rl.checkpoint import CheckpointError
 from ari_twin.learning.rl.pearl import PEARL
-from ari_twin.sim.cameras import FisheyeCamera, PinholeCamera
-from ari_twin.sim.overlays import sound_panel
+from ari_twin.sim.cameras import Camera, FisheyeCamera, PinholeCamera
 from ari_twin.sim.video import OffscreenRenderer, write_video
 from ari_twin.sim.world import ROBOT_PREFIX
 
-PANEL_HEIGHT = 448
+PANEL_HEIGHT = 448  # [px], as `ari-twin render`'s panels
 VIDEO_PEOPLE_DT_S = 0.04
 FRAMES_PER_STEP = 5  # 0.2 s steps at 25 frames per second
 
@@ -72,59 +71,57 @@ def run_policy(run: PolicyRun, out: Path) -> tuple[Path, dict]:
     env.set_task(task)
     env.reset(seed=run.seed)
     z, _ = infer_task(agent, env, run.exploration_steps, np.random.default_rng(run.seed))
-    world = env.twin.world
+    world = env.physics_world
     overview = OffscreenRenderer(world.model, 800, PANEL_HEIGHT)
-    camera = (
+    camera: Camera = (
         PinholeCamera(world.model, ROBOT_PREFIX + "head_front_camera", 597, PANEL_HEIGHT)
-        if run.env == "gaze"
+        if env.video_camera == "head"
         else FisheyeCamera(world.model, ROBOT_PREFIX + "front_fisheye_camera", 800, PANEL_HEIGHT)
     )
     frames: list[np.ndarray] = []
-    state = {"components": {}, "return": 0.0, "step": 0}
+    shown = EpisodeText()
     periods_per_frame = round(env.config.step_s / FRAMES_PER_STEP / world.config.control_dt_s)
-    periods = [0]
+    periods = 0
 
-    def hook() -> None:
-        if periods[0] % periods_per_frame == 0:
-            frames.append(_compose(env, camera.render(world.data), overview, state))
-        periods[0] += 1
+    def record() -> None:
+        nonlocal periods
+        if periods % periods_per_frame == 0:
+            robot_view, *extra = env.video_panels(camera.render(world.data))
+            frames.append(shown.write_on(np.hstack([robot_view, overview.render(world.data, "overview"), *extra])))
+        periods += 1
 
     obs, _ = env.reset(seed=run.seed + 1)
-    world.sim.before_control_period.append(hook)
     done, metrics = False, {}
     try:
-        while not done:
-            obs, reward, terminated, truncated, info = env.step(agent.act(obs, z, deterministic=True))
-            state["step"] += 1
-            state["return"] += reward
-            state["components"] = info["reward_components"]
-            metrics = info.get("metrics", {})
-            done = terminated or truncated
+        with world.sim.attached(after_control_period=record):
+            while not done:
+                obs, reward, terminated, truncated, info = env.step(agent.act(obs, z, deterministic=True))
+                shown.step += 1
+                shown.total_return += float(reward)
+                shown.components = info["reward_components"]
+                metrics = info.get("metrics", {})
+                done = terminated or truncated
         path = write_video(out, len(frames), lambda i: frames[i], FRAMES_PER_STEP / env.config.step_s, out.name)
     finally:
-        world.sim.before_control_period.remove(hook)
         overview.close()
         camera.close()
-    summary = {"return": state["return"], "steps": state["step"], "task": task.to_dict(), "z": z.tolist()}
+    summary = {"return": shown.total_return, "steps": shown.step, "task": task.to_dict(), "z": z.tolist()}
     return path, {**summary, **({"metrics": metrics} if metrics else {})}
 
 
-def _compose(env, image: np.ndarray, overview: OffscreenRenderer, state: dict) -> np.ndarray:
-    """One video frame: the robot's camera, the overview (for gaze also the sound map), the rewards written on."""
-    image = image.copy()
-    panels = [image, overview.render(env.twin.world.data, "overview").copy()]
-    view = getattr(env, "view", None)
-    if view is not None:  # gaze: the landmarks the environment sees, and the sound map over the scene
-        h, w = image.shape[:2]
-        pixels = (view.image_xy + 1.0) / 2.0 * [w, h]
-        for person, person_pixels in enumerate(pixels):
-            for k in np.flatnonzero(view.visible[person]):
-                x, y = person_pixels[k]
-                cv2.circle(image, (int(x), int(y)), 4, (255, 255, 0), -1, cv2.LINE_AA)
-        panels.append(sound_panel(env.sound, env.scene.sound_map_config(), 300, PANEL_HEIGHT))
-    frame = np.hstack(panels)
-    lines = [f"step {state['step']}  return {state['return']:.1f}"]
-    lines += [f"R_{name} {value:+.2f}" for name, value in state["components"].items()]
-    for k, text in enumerate(lines):
-        cv2.putText(frame, text, (10, 24 + 22 * k), cv2.FONT_HERSHEY_SIMPLEX, 0.6, (255, 255, 255), 2, cv2.LINE_AA)
-    return frame
+@dataclass
+class EpisodeText:
+    """What is written on every frame: the step, the return so far and the last reward components."""
+
+    step: int = 0
+    total_return: float = 0.0
+    components: dict[str, float] = field(default_factory=dict)
+
+    def write_on(self, frame: np.ndarray) -> np.ndarray:
+        """`frame` (H, W, 3) with the text drawn in its top-left corner (in place; returned)."""
+        lines = [f"step {self.step}  return {self.total_return:.1f}"]
+        lines += [f"R_{name} {value:+.2f}" for name, value in self.components.items()]
+        for k, text in enumerate(lines):
+            origin = (10, 24 + 22 * k)
+            cv2.putText(frame, text, origin, cv2.FONT_HERSHEY_SIMPLEX, 0.6, (255, 255, 255), 2, cv2.LINE_AA)
+        return frame

@@ -2,13 +2,16 @@
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 
 import mujoco
 import numpy as np
 
 from ari_twin.base.errors import ConfigError, SimulationDivergedError
 from ari_twin.sim.robot import AriIndex, reset_to_home
+
+Hook = Callable[[], None]
 
 _WARNING_MEANING = {
     mujoco.mjtWarning.mjWARN_INERTIA: "a body's inertia is invalid",
@@ -51,7 +54,10 @@ class Simulation:
         self.substeps = control_substeps(model.opt.timestep, control_dt_s)
         self.index = AriIndex.build(model, prefix)
         self.base_pose = base_pose
-        self.before_control_period: list[Callable[[], None]] = []  # hooks, e.g. a world moving its people
+        # Hooks, named for when they run in each control period: before the physics steps (e.g. a world
+        # moving its people), and after them, on the new state (e.g. a video recorder).
+        self.before_control_period: list[Hook] = []
+        self.after_control_period: list[Hook] = []
         self._warnings_seen = np.zeros(len(self.data.warning), dtype=int)
         self.reset()
 
@@ -66,12 +72,31 @@ class Simulation:
         return float(self.data.time)
 
     def step_control_period(self) -> None:
-        """Run the before_control_period hooks, then advance `substeps` physics steps with the ctrl written."""
+        """Run the before_control_period hooks, advance `substeps` physics steps with the ctrl written,
+        check for divergence, then run the after_control_period hooks."""
         for hook in self.before_control_period:
             hook()
         for _ in range(self.substeps):
             mujoco.mj_step(self.model, self.data)
         self.raise_on_warning()
+        for hook in self.after_control_period:
+            hook()
+
+    @contextmanager
+    def attached(
+        self, *, before_control_period: Hook | None = None, after_control_period: Hook | None = None
+    ) -> Iterator[None]:
+        """Run the given hooks every control period inside the `with` block only."""
+        pairs = [(self.before_control_period, before_control_period), (self.after_control_period, after_control_period)]
+        for hooks, hook in pairs:
+            if hook is not None:
+                hooks.append(hook)
+        try:
+            yield
+        finally:
+            for hooks, hook in pairs:
+                if hook is not None:
+                    hooks.remove(hook)
 
     def raise_on_warning(self) -> None:
         """Raise SimulationDivergedError if MuJoCo has issued any warning since the last check."""

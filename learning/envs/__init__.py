@@ -1,6 +1,16 @@
 """gymnasium environments of the learning core; importing this package registers their ids."""
 
+from __future__ import annotations
+
+import importlib
+from typing import TYPE_CHECKING, Any
+
 from gymnasium.envs.registration import register
+
+from ari_twin.base.errors import ConfigError
+
+if TYPE_CHECKING:  # the env modules load on demand (registration must not import the twin)
+    from ari_twin.learning.envs.twin_env import TwinEnv
 
 register(id="Racer-v0", entry_point="ari_twin.learning.envs.racer:RacerEnv", max_episode_steps=200)
 register(
@@ -14,16 +24,14 @@ register(id="AriGaze-v0", entry_point=ARI_ENVS["gaze"], max_episode_steps=200)
 register(id="AriSocialNav-v0", entry_point=ARI_ENVS["social-nav"], max_episode_steps=200)
 
 
-def ari_env_class(name: str) -> type:
+def ari_env_class(name: str) -> type[TwinEnv]:
     """The class of ARI environment `name` ("gaze" or "social-nav"), e.g. for its `components`."""
-    import importlib
-
     if name not in ARI_ENVS:
-        raise ValueError(f"unknown environment '{name}'; valid: {', '.join(ARI_ENVS)}")
+        raise ConfigError(f"unknown environment '{name}'; valid: {', '.join(ARI_ENVS)}")
     module, cls = ARI_ENVS[name].split(":")
     return getattr(importlib.import_module(module), cls)
 
 
-def make_ari_env(name: str, **options):
+def make_ari_env(name: str, **options: Any) -> TwinEnv:
     """The unwrapped ARI environment `name`; options override its config fields."""
     return ari_env_class(name)(**options)

@@ -19,6 +19,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any, ClassVar
 
+import cv2
 import gymnasium as gym
 import numpy as np
 
@@ -35,6 +36,7 @@ from ari_twin.learning.envs.head_view import (
 from ari_twin.learning.envs.reward_families import Task
 from ari_twin.learning.envs.twin_env import TwinEnv, TwinEnvConfig
 from ari_twin.sim.audio import SoundMap, sound_map
+from ari_twin.sim.overlays import sound_panel
 from ari_twin.sim.people.avatar import LANDMARK_NAMES
 from ari_twin.sim.world import WorldConfig
 
@@ -86,6 +88,7 @@ class AriGazeEnv(TwinEnv):
 
     metadata: ClassVar[dict] = {"render_modes": []}
     components = COMPONENTS
+    video_camera = "head"
     config: GazeConfig
 
     def __init__(self, config: GazeConfig | None = None, task: Task | None = None, **options: Any) -> None:
@@ -152,3 +155,18 @@ class AriGazeEnv(TwinEnv):
         )
         obs = np.concatenate([landmark_heatmaps(self.view).ravel(), heard.heatmap.ravel(), twin.head_angles()])
         return obs.astype(np.float32), view.visible[:, -1]
+
+    def video_panels(self, camera_image: np.ndarray) -> list[np.ndarray]:
+        """The head camera with the landmarks the environment sees drawn on, and the sound map over the scene."""
+        image = camera_image.copy()
+        if self.view is not None:
+            h, w = image.shape[:2]
+            pixels = (self.view.image_xy + 1.0) / 2.0 * [w, h]
+            for person, person_pixels in enumerate(pixels):
+                for k in np.flatnonzero(self.view.visible[person]):
+                    x, y = person_pixels[k]
+                    cv2.circle(image, (int(x), int(y)), 4, (255, 255, 0), -1, cv2.LINE_AA)
+        panels = [image]
+        if self.sound is not None:
+            panels.append(sound_panel(self.sound, self._sound, 300, image.shape[0]))
+        return panels

@@ -61,6 +61,10 @@ class RacerTask:
         """R(phi) = sum_k r_k(phi_k) for features (..., 3)."""
         return self.component_rewards(features).sum(axis=-1)
 
+    def to_dict(self) -> dict:
+        """{"centres": [[...] per feature], "widths": [[...] per feature]}."""
+        return {"centres": [list(c) for c in self.centres], "widths": [list(w) for w in self.widths]}
+
 
 def torus_distance(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """Distance on the unit torus between points (..., 2)."""

@@ -4,14 +4,15 @@ from __future__ import annotations
 
 import dataclasses
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, ClassVar, Literal
 
 import gymnasium as gym
 import numpy as np
 
+from ari_twin.base.errors import ConfigError
 from ari_twin.learning.envs.reward_families import Family, Task, sample_tasks
-from ari_twin.learning.envs.twin import Fidelity, Twin, make_twin
-from ari_twin.sim.world import WorldConfig
+from ari_twin.learning.envs.twin import Fidelity, PhysicsTwin, Twin, make_twin
+from ari_twin.sim.world import World, WorldConfig
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -35,6 +36,7 @@ class TwinEnv(gym.Env):
     """A gymnasium env on a twin whose reward is a task over named components. Actions (2,) in [-1, 1]."""
 
     components: tuple[str, ...] = ()
+    video_camera: ClassVar[Literal["head", "fisheye"]] = "fisheye"  # which of ARI's cameras shows an episode
 
     def __init__(self, config: TwinEnvConfig, task: Task | None, options: dict[str, Any]) -> None:
         self.config = dataclasses.replace(config, **options)
@@ -46,6 +48,18 @@ class TwinEnv(gym.Env):
     def set_task(self, task: Task) -> None:
         """Use `task` to combine the reward components from the next step on."""
         self.task = task
+
+    @property
+    def physics_world(self) -> World:
+        """The MuJoCo world of the physics fidelity (to render, or to attach hooks to its simulation)."""
+        if not isinstance(self.twin, PhysicsTwin):
+            raise ConfigError(f"the {self.config.fidelity} fidelity has no MuJoCo world; use fidelity='physics'")
+        return self.twin.world
+
+    def video_panels(self, camera_image: np.ndarray) -> list[np.ndarray]:
+        """Panels (H, W, 3) uint8 that show this step on video: here the camera image alone; environments
+        that see more (the gaze env's landmarks and sound map) draw it."""
+        return [camera_image]
 
     def _begin_episode(self, seed: int | None, options: dict | None) -> None:
         """Seed, switch the task if options={"task": task}, place the people anew, restart the clock."""

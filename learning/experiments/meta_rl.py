@@ -1,6 +1,6 @@
 """Meta-training and meta-testing PEARL agents on any task family, and D6.5's SAC-200 baseline.
 
-An environment here is a gymnasium env with `set_task(task)` whose episodes end by truncation; actions
+An environment here is a TaskConditionedEnv (`set_task(task)`, episodes end by truncation); actions
 are the agent's [-1, 1] scaled by the action space's bound.
 Meta-training: each iteration collects, for `tasks_per_iteration` training tasks, one episode with z
 from the prior and one with z from the posterior of that task's recent transitions, then takes
@@ -18,11 +18,11 @@ import dataclasses
 from dataclasses import dataclass, field
 from typing import Any
 
-import gymnasium as gym
 import numpy as np
 import torch
 from tqdm import tqdm
 
+from ari_twin.learning.envs.task_conditioned import TaskConditionedEnv
 from ari_twin.learning.rl.pearl import PEARL, PEARLConfig
 from ari_twin.learning.rl.replay import ReplayBuffer
 from ari_twin.learning.rl.sac import SAC, SACConfig
@@ -60,11 +60,11 @@ def transition_vector(obs: np.ndarray, action: np.ndarray, reward: float, next_o
     return np.concatenate([obs, action, [reward], next_obs]).astype(np.float32)
 
 
-def _scale(env: gym.Env) -> np.ndarray:
+def _scale(env: TaskConditionedEnv) -> np.ndarray:
     return np.asarray(env.action_space.high, float)
 
 
-def rollout(agent: PEARL, env: gym.Env, z: np.ndarray, deterministic: bool = False) -> list[tuple]:
+def rollout(agent: PEARL, env: TaskConditionedEnv, z: np.ndarray, deterministic: bool = False) -> list[tuple]:
     """One episode with a fixed z: list of (obs, action in [-1, 1], reward, next_obs, done)."""
     obs, _ = env.reset()
     steps = []
@@ -78,7 +78,9 @@ def rollout(agent: PEARL, env: gym.Env, z: np.ndarray, deterministic: bool = Fal
             return steps
 
 
-def infer_task(agent: PEARL, env: gym.Env, steps: int, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
+def infer_task(
+    agent: PEARL, env: TaskConditionedEnv, steps: int, rng: np.random.Generator
+) -> tuple[np.ndarray, np.ndarray]:
     """Explore `steps` steps with z from the prior (a new z each episode); the posterior (mean, variance) (d,)."""
     context: list[np.ndarray] = []
     while len(context) < steps:
@@ -87,7 +89,9 @@ def infer_task(agent: PEARL, env: gym.Env, steps: int, rng: np.random.Generator)
     return agent.posterior(np.array(context[:steps]))
 
 
-def meta_test(agent: PEARL, env: gym.Env, tasks: list[Any], config: MetaConfig, rng: np.random.Generator) -> dict:
+def meta_test(
+    agent: PEARL, env: TaskConditionedEnv, tasks: list[Any], config: MetaConfig, rng: np.random.Generator
+) -> dict:
     """Mean return over test tasks adapted (posterior mean) and from the prior, and the collapse diagnostic."""
     adapted, prior, means, kls = [], [], [], []
     env.reset(seed=int(rng.integers(2**31)))  # the same worlds at every meta-test
@@ -108,7 +112,7 @@ def meta_test(agent: PEARL, env: gym.Env, tasks: list[Any], config: MetaConfig, 
 
 def meta_train(
     config: MetaConfig,
-    env: gym.Env,
+    env: TaskConditionedEnv,
     train_tasks: list[Any],
     test_tasks: list[Any],
     conditioning: str,
@@ -157,7 +161,7 @@ def meta_train(
     return {"curve": curve, "final": curve[-1][2], "agent": agent}
 
 
-def sac_200(config: MetaConfig, env: gym.Env, tasks: list[Any], seed: int) -> list[float]:
+def sac_200(config: MetaConfig, env: TaskConditionedEnv, tasks: list[Any], seed: int) -> list[float]:
     """D6.5's SAC-200 baseline: per task a fresh SAC trained only on `exploration_steps` transitions
     (random actions), with many gradient steps per observation; the return of one episode per task."""
     torch.set_num_threads(1)
@@ -179,7 +183,9 @@ def sac_200(config: MetaConfig, env: gym.Env, tasks: list[Any], seed: int) -> li
         for _ in range(config.exploration_steps):
             action = rng.uniform(-1, 1, action_size)
             next_obs, reward, terminated, truncated, _ = env.step(scale * action)
-            buffer.add(obs=obs, action=action, reward=reward_scale * reward, next_obs=next_obs, done=float(terminated))
+            buffer.add(
+                obs=obs, action=action, reward=reward_scale * float(reward), next_obs=next_obs, done=float(terminated)
+            )
             obs = env.reset()[0] if terminated or truncated else next_obs
         for _ in range(config.exploration_steps * config.sac_200_updates_per_observation):
             agent.update(buffer.sample(config.batch_size, rng))

@@ -19,19 +19,34 @@ from __future__ import annotations
 import copy
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Literal
+from typing import Literal, Protocol
 
 import numpy as np
 import torch
 from torch import nn
 
-from ari_twin.learning.envs.racer import RacerTask
-from ari_twin.learning.rl.checkpoint import load_checkpoint, restore_modules, save_checkpoint
+from ari_twin.learning.rl.checkpoint import CheckpointError, load_checkpoint, restore_modules, save_checkpoint
 from ari_twin.learning.rl.networks import PerActionMLP, mlp
 from ari_twin.learning.rl.replay import ReplayBuffer
 
 Algorithm = Literal["QL", "SF-QL", "SFR-QL"]
 ALGORITHMS: tuple[str, ...] = ("QL", "SF-QL", "SFR-QL")
+
+
+class RewardModel(Protocol):
+    """A task's reward as a sum of per-feature components: what the transfer agents need of a task."""
+
+    def component_rewards(self, features: np.ndarray) -> np.ndarray:
+        """r_k(phi_k) for features (..., K): shape (..., K)."""
+        ...
+
+    def reward(self, features: np.ndarray) -> np.ndarray:
+        """R(phi) = sum_k r_k(phi_k) for features (..., K): shape (...)."""
+        ...
+
+    def to_dict(self) -> dict:
+        """A JSON-able description (kept in checkpoints)."""
+        ...
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -86,7 +101,7 @@ class TransferAgent:
         self.steps = 0
 
     # --- per task ----------------------------------------------------------------------------
-    def start_task(self, task: RacerTask) -> None:
+    def start_task(self, task: RewardModel) -> None:
         """A new task: a new network (fresh or copied), new reward parameters, an empty buffer."""
         self.task = task
         network = self._new_network()
@@ -101,7 +116,7 @@ class TransferAgent:
     def _new_network(self) -> nn.Module:
         raise NotImplementedError
 
-    def _set_reward(self, task: RacerTask) -> None:
+    def _set_reward(self, task: RewardModel) -> None:
         raise NotImplementedError
 
     def q_values(self, states: torch.Tensor, network: nn.Module) -> torch.Tensor:
@@ -146,7 +161,7 @@ class TransferAgent:
             "networks": [n.state_dict() for n in self.networks],
             "target": self.target.state_dict(),
             "optimizer": self.optimizer.state_dict(),
-            "task": {"centres": [list(c) for c in self.task.centres], "widths": [list(w) for w in self.task.widths]},
+            "task": self.task.to_dict(),
             "buffer": {
                 "arrays": {k: torch.as_tensor(v) for k, v in buffer["arrays"].items()},
                 "next": buffer["next"],
@@ -158,10 +173,15 @@ class TransferAgent:
         }
         return save_checkpoint(path, type(self).__name__, [self.state_size, self.actions, self.features], state)
 
-    def load(self, path: Path | str) -> None:
-        """Restore save(): the agent continues as if never interrupted."""
+    def load(self, path: Path | str, task: RewardModel) -> None:
+        """Restore save() made while on `task`: the agent continues as if never interrupted.
+
+        The checkpoint keeps the task's description (RewardModel.to_dict), not its type; a different
+        task raises CheckpointError.
+        """
         state = load_checkpoint(path, type(self).__name__, [self.state_size, self.actions, self.features])
-        task = RacerTask(tuple(map(tuple, state["task"]["centres"])), tuple(map(tuple, state["task"]["widths"])))
+        if state["task"] != task.to_dict():
+            raise CheckpointError(f"{path} was saved on task {state['task']}, not {task.to_dict()}")
         self.networks = []
         for _ in state["networks"]:
             self.start_task(task)
@@ -185,7 +205,7 @@ class QLAgent(TransferAgent):
     def _new_network(self) -> nn.Module:
         return mlp(self.state_size, self.config.hidden, self.actions)
 
-    def _set_reward(self, task: RacerTask) -> None:
+    def _set_reward(self, task: RewardModel) -> None:
         del task  # the reward comes with each transition
 
     def q_values(self, states: torch.Tensor, network: nn.Module) -> torch.Tensor:
@@ -206,7 +226,7 @@ class SFQLAgent(TransferAgent):
             return copy.deepcopy(self.networks[-1])
         return PerActionMLP(self.state_size, self.config.hidden, self.features, self.actions)
 
-    def _set_reward(self, task: RacerTask) -> None:
+    def _set_reward(self, task: RewardModel) -> None:
         phi = self.rng.uniform(0.0, 1.0, (self.config.least_squares_samples, self.features))
         weights, *_ = np.linalg.lstsq(phi, task.reward(phi), rcond=None)
         self.weights = torch.as_tensor(weights, dtype=torch.float32)
@@ -231,7 +251,7 @@ class SFRQLAgent(TransferAgent):
             return copy.deepcopy(self.networks[-1])
         return PerActionMLP(self.state_size, self.config.hidden, self.features * self.config.bins, self.actions)
 
-    def _set_reward(self, task: RacerTask) -> None:
+    def _set_reward(self, task: RewardModel) -> None:
         centres = np.linspace(0.0, 1.0, self.config.bins)
         grid = np.repeat(centres[:, None], self.features, axis=1)  # (U, n): every centre in every dimension
         self.reward_bins = torch.as_tensor(task.component_rewards(grid).T.reshape(-1), dtype=torch.float32)  # (n U,)

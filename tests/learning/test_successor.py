@@ -13,6 +13,7 @@ import torch
 
 from ari_twin.learning.envs.racer import RacerTask
 from ari_twin.learning.experiments.racer_transfer import RacerTransferConfig, task_sequence
+from ari_twin.learning.rl.checkpoint import CheckpointError
 from ari_twin.learning.rl.networks import PerActionMLP
 from ari_twin.learning.rl.replay import ReplayBuffer
 from ari_twin.learning.rl.successor import SFQLAgent, SFRQLAgent, TransferConfig, bin_encoding, make_agent
@@ -172,7 +173,11 @@ def test_checkpoint_resume_gives_the_uninterrupted_result(tmp_path, algorithm):
     run(first, transitions[:150])
     path = first.save(tmp_path / "agent.pt")
     resumed = make_agent(algorithm, 120, 3, 3, TransferConfig(), seed=99)
-    resumed.load(path)
+    other_task = RacerTask(((0.5,), (0.5,), (0.5,)), ((0.1,), (0.1,), (0.1,)))
+    with pytest.raises(CheckpointError, match="saved on task"):
+        make_agent(algorithm, 120, 3, 3, TransferConfig(), seed=99).load(path, other_task)
+    resumed = make_agent(algorithm, 120, 3, 3, TransferConfig(), seed=99)
+    resumed.load(path, TASK)
     run(resumed, transitions[150:])
     for a, b in zip(straight.networks[-1].parameters(), resumed.networks[-1].parameters()):
         torch.testing.assert_close(a, b)
