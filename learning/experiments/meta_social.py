@@ -13,7 +13,6 @@ test-task return against meta-training environment steps, collapse diagnostic, S
 
 from __future__ import annotations
 
-import argparse
 import dataclasses
 import json
 from dataclasses import dataclass, field
@@ -28,6 +27,7 @@ from ari_twin.learning.envs import ari_env_class, make_ari_env
 from ari_twin.learning.envs.reward_families import sample_tasks
 from ari_twin.learning.experiments import meta_rl
 from ari_twin.learning.experiments.configs import resolve_config
+from ari_twin.learning.experiments.entry import experiment_parser, int_list, start_run, str_list
 from ari_twin.learning.experiments.meta_rl import MetaConfig
 from ari_twin.learning.experiments.plotting import new_axes, save_figure
 from ari_twin.learning.experiments.runner import run_jobs
@@ -184,25 +184,23 @@ def summarise(runs: dict) -> dict:
 
 def main() -> None:
     """Command line: run every (experiment, method, seed) job in parallel processes; write results and plots."""
-    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    parser.add_argument("--config", type=Path, default=None, help="JSON config file (flags override it)")
-    parser.add_argument("--experiments", help=f"comma-separated, from {', '.join(EXPERIMENTS)}")
+    parser = experiment_parser(__doc__, Path("results/meta_social"))
+    parser.add_argument("--experiments", type=str_list, help=f"comma-separated, from {', '.join(EXPERIMENTS)}")
     parser.add_argument("--iterations", type=int)
-    parser.add_argument("--seeds", help="comma-separated seeds")
+    parser.add_argument("--seeds", type=int_list, help="comma-separated seeds")
     parser.add_argument("--workers", type=int)
-    parser.add_argument("--out", type=Path, default=Path("results/meta_social"))
     parser.add_argument("--references-only", action="store_true", help="only the scripted reference returns")
     parser.add_argument("--replot", action="store_true", help="redraw the plots from the results.json files")
     args = parser.parse_args()
     config = resolve_config(
         SocialMetaConfig,
         args.config,
-        {"experiments": tuple(args.experiments.split(",")) if args.experiments else None},
+        {"experiments": args.experiments},
     )
     meta_overrides = {
         "iterations": args.iterations,
         "workers": args.workers,
-        "seeds": tuple(int(s) for s in args.seeds.split(",")) if args.seeds else None,
+        "seeds": args.seeds,
     }
     config = dataclasses.replace(
         config, meta=dataclasses.replace(config.meta, **{k: v for k, v in meta_overrides.items() if v is not None})
@@ -219,9 +217,7 @@ def main() -> None:
                 plot_curves(name, results["runs"], _references(folder), folder / "meta_test.png")
                 plot_collapse(name, results["summary"], folder / "collapse.png")
         return
-    args.out.mkdir(parents=True, exist_ok=True)
-    with atomic_output(args.out / "config.json") as tmp:
-        tmp.write_text(json.dumps(dataclasses.asdict(config), indent=2))
+    command = start_run(args.out, config)
     jobs: list[tuple] = [
         ("pearl", config, name, c, s, args.out)
         for name in config.experiments
@@ -234,7 +230,6 @@ def main() -> None:
         run_jobs(_job, jobs, config.meta.workers, config.meta.ray_address), total=len(jobs), desc="jobs", unit="job"
     ):
         runs[name].setdefault(method, {})[seed] = result
-    command = f"python -m learning.experiments.meta_social --config {args.out / 'config.json'} --out {args.out}"
     for name in config.experiments:
         folder = args.out / name
         folder.mkdir(parents=True, exist_ok=True)

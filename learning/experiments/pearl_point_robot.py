@@ -10,10 +10,9 @@ that context, record one evaluation episode; compare with the same policy given 
 
 from __future__ import annotations
 
-import argparse
-import dataclasses
 import json
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 from tqdm import tqdm
@@ -22,6 +21,7 @@ from ari_twin.base.atomic import atomic_output
 from ari_twin.learning.envs.point_robot import PointRobotEnv, sample_goal_angles
 from ari_twin.learning.experiments import meta_rl
 from ari_twin.learning.experiments.configs import resolve_config
+from ari_twin.learning.experiments.entry import exact_command, experiment_parser, int_list, start_run
 from ari_twin.learning.experiments.meta_rl import MetaConfig
 from ari_twin.learning.experiments.plotting import new_axes, save_figure
 from ari_twin.learning.experiments.runner import run_jobs
@@ -57,49 +57,39 @@ def _job(args: tuple[MetaConfig, str, int, Path]) -> tuple[str, int, dict]:
 
 def main() -> None:
     """Command line: meta-train every conditioning and seed in parallel processes; write results and a plot."""
-    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    parser.add_argument("--config", type=Path, default=None, help="JSON config file (flags override it)")
+    parser = experiment_parser(__doc__, Path("results/pearl_point_robot"))
     parser.add_argument("--iterations", type=int)
-    parser.add_argument("--seeds", help="comma-separated seeds")
+    parser.add_argument("--seeds", type=int_list, help="comma-separated seeds")
     parser.add_argument("--workers", type=int)
     parser.add_argument("--ray", default=None, metavar="ADDRESS", help='run on a Ray cluster ("local": start one)')
-    parser.add_argument("--out", type=Path, default=Path("results/pearl_point_robot"))
     parser.add_argument("--sac-200-only", action="store_true", help="run only the SAC-200 baseline")
     args = parser.parse_args()
     overrides = {
         "iterations": args.iterations,
         "workers": args.workers,
         "ray_address": args.ray,
-        "seeds": tuple(int(s) for s in args.seeds.split(",")) if args.seeds else None,
+        "seeds": args.seeds,
     }
     config = resolve_config(MetaConfig, args.config, overrides)
-    seeds = ",".join(str(s) for s in config.seeds)
     if args.sac_200_only:
-        baseline = {
-            "sac_200_return": {s: sac_200(config, s) for s in config.seeds},
-            "command": f"python -m learning.experiments.pearl_point_robot --sac-200-only --seeds {seeds}",
-        }
+        baseline = {"sac_200_return": {s: sac_200(config, s) for s in config.seeds}, "command": exact_command()}
         with atomic_output(args.out / "sac_200.json") as tmp:
             tmp.write_text(json.dumps(baseline, indent=2))
         print(f"SAC-200: {baseline['sac_200_return']}")
         return
-    args.out.mkdir(parents=True, exist_ok=True)
-    with atomic_output(args.out / "config.json") as tmp:
-        tmp.write_text(json.dumps(dataclasses.asdict(config), indent=2))
+    command = start_run(args.out, config)
     jobs = [(config, c, s, args.out) for c in config.conditionings for s in config.seeds]
     runs_done = run_jobs(_job, jobs, config.workers, config.ray_address)
     results = list(tqdm(runs_done, total=len(jobs), desc="meta-training", unit="run"))
     runs = {c: {s: r for cc, s, r in results if cc == c} for c in config.conditionings}
-    summary = {
+    summary: dict[str, Any] = {
         c: {
             "adapted_return": float(np.mean([r["final"]["adapted_return"] for r in runs[c].values()])),
             "prior_return": float(np.mean([r["final"]["prior_return"] for r in runs[c].values()])),
         }
         for c in config.conditionings
     }
-    summary["command"] = (
-        f"python -m learning.experiments.pearl_point_robot --iterations {config.iterations} --seeds {seeds}"
-    )
+    summary["command"] = command
     with atomic_output(args.out / "results.json") as tmp:
         tmp.write_text(json.dumps({"summary": summary, "runs": runs}, indent=2))
     _plot(runs, args.out / "meta_test.png")

@@ -10,8 +10,6 @@ t-tests, a plot, and TensorBoard logs.
 
 from __future__ import annotations
 
-import argparse
-import dataclasses
 import json
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -23,6 +21,7 @@ from tqdm import tqdm
 from ari_twin.base.atomic import atomic_output
 from ari_twin.learning.envs.racer import EPISODE_STEPS, RacerEnv, RacerTask
 from ari_twin.learning.experiments.configs import resolve_config
+from ari_twin.learning.experiments.entry import experiment_parser, start_run, str_list
 from ari_twin.learning.experiments.plotting import new_axes, save_figure
 from ari_twin.learning.experiments.runner import run_jobs
 from ari_twin.learning.experiments.tensorboard import run_writer
@@ -143,9 +142,7 @@ def plot(config: RacerTransferConfig, returns: dict[str, np.ndarray], path: Path
 def run_experiment(config: RacerTransferConfig, out: Path) -> dict:
     """Run every (agent, run) job and write config.json, returns.json, summary.json and returns.png into out."""
     config.validate()
-    out.mkdir(parents=True, exist_ok=True)
-    with atomic_output(out / "config.json") as tmp:
-        tmp.write_text(json.dumps(dataclasses.asdict(config), indent=2))
+    command = start_run(out, config)
     jobs = [(config, name, run, out) for run in range(config.runs) for name in config.agents]
     results: dict[str, dict[int, list[float]]] = {name: {} for name in config.agents}
     for name, run, returns in tqdm(
@@ -156,10 +153,7 @@ def run_experiment(config: RacerTransferConfig, out: Path) -> dict:
     with atomic_output(out / "returns.json") as tmp:
         tmp.write_text(json.dumps({name: a.round(3).tolist() for name, a in arrays.items()}))
     summary = summarise(config, arrays)
-    summary["command"] = (
-        "python -m learning.experiments.racer_transfer "
-        f"--tasks {config.tasks} --steps-per-task {config.steps_per_task} --runs {config.runs} --seed {config.seed}"
-    )
+    summary["command"] = command
     with atomic_output(out / "summary.json") as tmp:
         tmp.write_text(json.dumps(summary, indent=2))
     plot(config, arrays, out / "returns.png")
@@ -168,16 +162,14 @@ def run_experiment(config: RacerTransferConfig, out: Path) -> dict:
 
 def main() -> None:
     """Command line: a config file (e.g. a run's saved config.json) and/or flags overriding its fields."""
-    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    parser.add_argument("--config", type=Path, default=None, help="JSON config file")
+    parser = experiment_parser(__doc__, Path("results/racer_transfer"))
     parser.add_argument("--tasks", type=int)
     parser.add_argument("--steps-per-task", type=int)
     parser.add_argument("--runs", type=int)
     parser.add_argument("--seed", type=int)
     parser.add_argument("--workers", type=int)
-    parser.add_argument("--agents", help="comma-separated: QL, SF-QL, SFR-QL")
+    parser.add_argument("--agents", type=str_list, help="comma-separated: QL, SF-QL, SFR-QL")
     parser.add_argument("--ray", default=None, metavar="ADDRESS", help='run on a Ray cluster ("local": start one)')
-    parser.add_argument("--out", type=Path, default=Path("results/racer_transfer"))
     args = parser.parse_args()
     overrides = {
         "tasks": args.tasks,
@@ -186,7 +178,7 @@ def main() -> None:
         "seed": args.seed,
         "workers": args.workers,
         "ray_address": args.ray,
-        "agents": tuple(a.strip() for a in args.agents.split(",")) if args.agents else None,
+        "agents": args.agents,
     }
     config = resolve_config(RacerTransferConfig, args.config, overrides)
     summary = run_experiment(config, args.out)

@@ -9,12 +9,12 @@ config, the evaluation curves, the final returns and wall times, and a plot. SB3
 
 from __future__ import annotations
 
-import argparse
 import dataclasses
 import json
 import time
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import gymnasium as gym
 import numpy as np
@@ -23,6 +23,7 @@ from tqdm import tqdm
 
 from ari_twin.base.atomic import atomic_output
 from ari_twin.learning.experiments.configs import resolve_config
+from ari_twin.learning.experiments.entry import experiment_parser, int_list, start_run
 from ari_twin.learning.experiments.plotting import new_axes, save_figure
 from ari_twin.learning.experiments.runner import run_jobs
 from ari_twin.learning.experiments.tensorboard import run_writer
@@ -149,24 +150,19 @@ def _sb3_job(args: tuple[PendulumConfig, int, Path]) -> tuple[int, dict | None]:
 
 def main() -> None:
     """Command line: train both, write results."""
-    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    parser.add_argument("--config", type=Path, default=None, help="JSON config file (flags override it)")
+    parser = experiment_parser(__doc__, Path("results/sac_pendulum"))
     parser.add_argument("--steps", type=int)
-    parser.add_argument("--seeds", help="comma-separated seeds")
+    parser.add_argument("--seeds", type=int_list, help="comma-separated seeds")
     parser.add_argument("--workers", type=int, default=1, help="seeds in parallel processes")
-    parser.add_argument("--out", type=Path, default=Path("results/sac_pendulum"))
     args = parser.parse_args()
-    seeds = tuple(int(s) for s in args.seeds.split(",")) if args.seeds else None
-    config = resolve_config(PendulumConfig, args.config, {"steps": args.steps, "seeds": seeds})
-    args.out.mkdir(parents=True, exist_ok=True)
-    with atomic_output(args.out / "config.json") as tmp:
-        tmp.write_text(json.dumps(dataclasses.asdict(config), indent=2))
+    config = resolve_config(PendulumConfig, args.config, {"steps": args.steps, "seeds": args.seeds})
+    command = start_run(args.out, config)
     jobs = [(config, s, args.out) for s in config.seeds]
     results = {"ours": dict(run_jobs(_ours_job, jobs, args.workers))}
     sb3 = dict(run_jobs(_sb3_job, jobs, args.workers))
     if all(v is not None for v in sb3.values()):
         results["sb3"] = sb3
-    summary = {
+    summary: dict[str, Any] = {
         name: {
             "final_returns": [r["final_return"] for r in runs.values()],
             "mean_final_return": float(np.mean([r["final_return"] for r in runs.values()])),
@@ -175,8 +171,7 @@ def main() -> None:
         for name, runs in results.items()
     }
     summary["ours"]["updates_per_s"] = float(np.mean([r["updates_per_s"] for r in results["ours"].values()]))
-    seeds = ",".join(str(s) for s in config.seeds)
-    summary["command"] = f"python -m learning.experiments.sac_pendulum --steps {config.steps} --seeds {seeds}"
+    summary["command"] = command
     with atomic_output(args.out / "results.json") as tmp:
         tmp.write_text(json.dumps({"summary": summary, "runs": results}, indent=2))
     _plot(results, args.out / "curves.png")

@@ -16,7 +16,7 @@ from __future__ import annotations
 import dataclasses
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Literal
+from typing import Any, Literal
 
 import numpy as np
 import torch
@@ -24,14 +24,7 @@ from torch import nn
 
 from ari_twin.learning.rl.checkpoint import CheckpointError, read_checkpoint, restore_modules, save_checkpoint
 from ari_twin.learning.rl.networks import mlp
-from ari_twin.learning.rl.sac import (
-    SquashedGaussianActor,
-    TwinCritic,
-    load_soft_actor_critic,
-    policy_improvement_step,
-    save_soft_actor_critic,
-    soft_update,
-)
+from ari_twin.learning.rl.sac import SoftActorCritic, soft_update
 
 Conditioning = Literal["pearl", "rbf", "matched"]
 
@@ -104,7 +97,7 @@ class ContextEncoder(nn.Module):
         return posterior_variance * (mu / variance).sum(dim=-2), posterior_variance
 
 
-class PEARL:
+class PEARL(SoftActorCritic):
     """PEARL / RBF-PEARL agent: encoder, task conditioning, SAC actor and critic conditioned on z."""
 
     def __init__(self, observations: int, actions: int, config: PEARLConfig | None = None, seed: int = 0) -> None:
@@ -114,13 +107,7 @@ class PEARL:
         c = self.config
         self.encoder = ContextEncoder(2 * observations + actions + 1, c.latent, c.encoder_hidden)
         self.conditioning, conditioned = task_conditioning(c)
-        self.actor = SquashedGaussianActor(observations + conditioned, actions, c.hidden)
-        self.critic = TwinCritic(observations + conditioned, actions, c.hidden)
-        self.critic_target = TwinCritic(observations + conditioned, actions, c.hidden)
-        self.critic_target.load_state_dict(self.critic.state_dict())
-        self.critic_target.requires_grad_(False)
-        self.log_alpha = torch.zeros((), requires_grad=True)
-        self.target_entropy = -float(actions)
+        self._build_actor_critic(observations + conditioned, actions, c.hidden, 1.0, -float(actions))
         critic_parameters = [*self.critic.parameters(), *self.encoder.parameters(), *self.conditioning.parameters()]
         self.critic_optimizer = torch.optim.Adam(critic_parameters, lr=c.learning_rate)
         self.actor_optimizer = torch.optim.Adam(self.actor.parameters(), lr=c.learning_rate)
@@ -128,7 +115,6 @@ class PEARL:
         self.latent = c.latent
         self.observations = observations  # the observation size it was built for
         self._shape = [observations, actions, c.latent, c.rbf_units]
-        self.updates = 0
 
     def prior_sample(self, rng: np.random.Generator) -> np.ndarray:
         """z ~ N(0, I), (d,)."""
@@ -173,28 +159,16 @@ class PEARL:
         critic_loss.backward()
         self.critic_optimizer.step()
 
-        actor_loss = policy_improvement_step(self, torch.cat([obs, task.detach()], -1))
+        actor_loss = self.policy_improvement_step(torch.cat([obs, task.detach()], -1))
         soft_update(list(self.critic_target.parameters()), list(self.critic.parameters()), c.polyak)
         self.updates += 1
         return {"critic_loss": critic_loss.item(), "actor_loss": actor_loss, "kl": kl.item()}
 
-    def _modules(self) -> dict:
-        return {
-            "encoder": self.encoder,
-            "conditioning": self.conditioning,
-            "actor": self.actor,
-            "critic": self.critic,
-            "critic_target": self.critic_target,
-            "actor_optimizer": self.actor_optimizer,
-            "critic_optimizer": self.critic_optimizer,
-            "alpha_optimizer": self.alpha_optimizer,
-        }
+    def _modules(self) -> dict[str, Any]:
+        return {"encoder": self.encoder, "conditioning": self.conditioning, **super()._modules()}
 
     def _identity(self) -> tuple[str, list[int]]:
         return f"PEARL/{self.config.conditioning}", self._shape
-
-    save = save_soft_actor_critic
-    load = load_soft_actor_critic
 
     def save_policy(self, path: Path | str, metadata: dict | None = None) -> Path:
         """Write what acting needs (encoder, task conditioning, actor), the config and `metadata` (e.g. the env)."""

@@ -7,8 +7,11 @@ atomically and read with `torch.load(weights_only=True)`.
 
 from __future__ import annotations
 
+from abc import ABC, abstractmethod
+from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import torch
@@ -76,50 +79,90 @@ class TwinCritic(nn.Module):
         return self.q1(x)[:, 0], self.q2(x)[:, 0]
 
 
-def policy_improvement_step(agent: SAC | object, actor_input: torch.Tensor) -> float:
-    """SAC's actor and temperature steps for an agent with actor, critic, optimisers, log_alpha, target_entropy.
-
-    The critic is frozen meanwhile, so no weight gradients are computed for it. actor_input (B, S).
-    Returns the actor loss.
-    """
-    alpha = agent.log_alpha.exp().detach()
-    new_action, log_prob = agent.actor(actor_input)
-    agent.critic.requires_grad_(False)
-    actor_loss = (alpha * log_prob - torch.minimum(*agent.critic(actor_input, new_action))).mean()
-    agent.critic.requires_grad_(True)
-    agent.actor_optimizer.zero_grad()
-    actor_loss.backward()
-    agent.actor_optimizer.step()
-    alpha_loss = -(agent.log_alpha * (log_prob.detach() + agent.target_entropy)).mean()
-    agent.alpha_optimizer.zero_grad()
-    alpha_loss.backward()
-    agent.alpha_optimizer.step()
-    return actor_loss.item()
-
-
-def soft_update(target: list[torch.Tensor], source: list[torch.Tensor], polyak: float) -> None:
+def soft_update(target: Sequence[torch.Tensor], source: Sequence[torch.Tensor], polyak: float) -> None:
     """target <- (1 - polyak) target + polyak source, for lists of parameters."""
     with torch.no_grad():
-        torch._foreach_lerp_(target, source, polyak)
+        torch._foreach_lerp_(list(target), list(source), polyak)
 
 
-def save_soft_actor_critic(agent, path: Path | str) -> Path:
-    """Checkpoint an agent with `_modules()`, `_identity()`, `log_alpha` and `updates`, atomically."""
-    state = {name: m.state_dict() for name, m in agent._modules().items()}
-    state.update(log_alpha=agent.log_alpha.detach().clone(), updates=agent.updates)
-    return save_checkpoint(path, *agent._identity(), state)
+class SoftActorCritic(ABC):
+    """What SAC and PEARL share: a tanh-squashed Gaussian actor, twin critics with a frozen Polyak target,
+    the entropy temperature and its step, and atomic checkpoints of every module and optimiser.
+
+    Subclasses build their networks with `_build_actor_critic`, create `actor_optimizer`,
+    `critic_optimizer` and `alpha_optimizer`, and name themselves in `_identity`.
+    """
+
+    actor_optimizer: torch.optim.Optimizer
+    critic_optimizer: torch.optim.Optimizer
+    alpha_optimizer: torch.optim.Optimizer
+
+    def _build_actor_critic(
+        self, inputs: int, actions: int, hidden: tuple[int, ...], initial_alpha: float, target_entropy: float
+    ) -> None:
+        """Actor and critics on inputs (S,) -> actions (A,), the target a frozen copy; log alpha; no updates yet."""
+        self.actor = SquashedGaussianActor(inputs, actions, hidden)
+        self.critic = TwinCritic(inputs, actions, hidden)
+        self.critic_target = TwinCritic(inputs, actions, hidden)
+        self.critic_target.load_state_dict(self.critic.state_dict())
+        self.critic_target.requires_grad_(False)
+        self.log_alpha = torch.tensor(np.log(initial_alpha), dtype=torch.float32, requires_grad=True)
+        self.target_entropy = target_entropy
+        self.updates = 0
+
+    @property
+    def alpha(self) -> float:
+        """The entropy temperature."""
+        return float(self.log_alpha.detach().exp())
+
+    def policy_improvement_step(self, actor_input: torch.Tensor) -> float:
+        """SAC's actor and temperature steps on actor inputs (B, S); the critic is frozen meanwhile, so no
+        weight gradients are computed for it. Returns the actor loss."""
+        alpha = self.log_alpha.exp().detach()
+        new_action, log_prob = self.actor(actor_input)
+        self.critic.requires_grad_(False)
+        actor_loss = (alpha * log_prob - torch.minimum(*self.critic(actor_input, new_action))).mean()
+        self.critic.requires_grad_(True)
+        self.actor_optimizer.zero_grad()
+        actor_loss.backward()
+        self.actor_optimizer.step()
+        alpha_loss = -(self.log_alpha * (log_prob.detach() + self.target_entropy)).mean()
+        self.alpha_optimizer.zero_grad()
+        alpha_loss.backward()
+        self.alpha_optimizer.step()
+        return actor_loss.item()
+
+    def _modules(self) -> dict[str, Any]:
+        """Every module and optimiser a checkpoint holds, by name."""
+        return {
+            "actor": self.actor,
+            "critic": self.critic,
+            "critic_target": self.critic_target,
+            "actor_optimizer": self.actor_optimizer,
+            "critic_optimizer": self.critic_optimizer,
+            "alpha_optimizer": self.alpha_optimizer,
+        }
+
+    @abstractmethod
+    def _identity(self) -> tuple[str, list[int]]:
+        """The checkpoint's kind and shape (checked on load)."""
+
+    def save(self, path: Path | str) -> Path:
+        """Checkpoint every module, optimiser, log alpha and the update count, atomically."""
+        state = {name: m.state_dict() for name, m in self._modules().items()}
+        state.update(log_alpha=self.log_alpha.detach().clone(), updates=self.updates)
+        return save_checkpoint(path, *self._identity(), state)
+
+    def load(self, path: Path | str) -> None:
+        """Restore save(); a missing, corrupt or mismatched checkpoint raises CheckpointError."""
+        state = load_checkpoint(path, *self._identity())
+        restore_modules(path, state, **self._modules())
+        with torch.no_grad():
+            self.log_alpha.copy_(state["log_alpha"])
+        self.updates = int(state["updates"])
 
 
-def load_soft_actor_critic(agent, path: Path | str) -> None:
-    """Restore save_soft_actor_critic(); a missing, corrupt or mismatched checkpoint raises CheckpointError."""
-    state = load_checkpoint(path, *agent._identity())
-    restore_modules(path, state, **agent._modules())
-    with torch.no_grad():
-        agent.log_alpha.copy_(state["log_alpha"])
-    agent.updates = int(state["updates"])
-
-
-class SAC:
+class SAC(SoftActorCritic):
     """The agent: act(), update(batch), save()/load()."""
 
     def __init__(self, observations: int, actions: int, config: SACConfig | None = None, seed: int = 0) -> None:
@@ -127,26 +170,15 @@ class SAC:
         self.config.validate()
         torch.manual_seed(seed)
         c = self.config
-        self.actor = SquashedGaussianActor(observations, actions, c.hidden)
-        self.critic = TwinCritic(observations, actions, c.hidden)
-        self.critic_target = TwinCritic(observations, actions, c.hidden)
-        self.critic_target.load_state_dict(self.critic.state_dict())
-        self.critic_target.requires_grad_(False)
-        self.log_alpha = torch.tensor(np.log(c.initial_alpha), dtype=torch.float32, requires_grad=True)
-        self.target_entropy = -float(actions) if c.target_entropy is None else c.target_entropy
+        target_entropy = -float(actions) if c.target_entropy is None else c.target_entropy
+        self._build_actor_critic(observations, actions, c.hidden, c.initial_alpha, target_entropy)
         # fused: one kernel per optimiser step instead of one per parameter tensor
         self.actor_optimizer = torch.optim.Adam(self.actor.parameters(), lr=c.learning_rate, fused=True)
         self.critic_optimizer = torch.optim.Adam(self.critic.parameters(), lr=c.learning_rate, fused=True)
         self.alpha_optimizer = torch.optim.Adam([self.log_alpha], lr=c.learning_rate)
         self._target_parameters = list(self.critic_target.parameters())
         self._critic_parameters = list(self.critic.parameters())
-        self.updates = 0
         self.shape = (observations, actions)
-
-    @property
-    def alpha(self) -> float:
-        """The entropy temperature."""
-        return float(self.log_alpha.detach().exp())
 
     def act(self, obs: np.ndarray, deterministic: bool = False) -> np.ndarray:
         """An action (d,) in [-1, 1] for one observation."""
@@ -171,23 +203,10 @@ class SAC:
         critic_loss.backward()
         self.critic_optimizer.step()
 
-        actor_loss = policy_improvement_step(self, obs)
+        actor_loss = self.policy_improvement_step(obs)
         soft_update(self._target_parameters, self._critic_parameters, c.polyak)
         self.updates += 1
         return {"critic_loss": critic_loss.item(), "actor_loss": actor_loss, "alpha": self.alpha}
 
-    def _modules(self) -> dict:
-        return {
-            "actor": self.actor,
-            "critic": self.critic,
-            "critic_target": self.critic_target,
-            "actor_optimizer": self.actor_optimizer,
-            "critic_optimizer": self.critic_optimizer,
-            "alpha_optimizer": self.alpha_optimizer,
-        }
-
     def _identity(self) -> tuple[str, list[int]]:
         return "SAC", list(self.shape)
-
-    save = save_soft_actor_critic
-    load = load_soft_actor_critic
