@@ -1,11 +1,11 @@
 # The README's two commands: `make demo` (set up, then render the demo video) and `make test`
-# (set up, then lint, the test suite and the installed-wheel check). CI runs `make test`.
+# (set up, then lint, type-check, the test suite and the installed-wheel check). CI runs `make test`.
 VENV ?= .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed-stamp
 export MUJOCO_GL ?= egl
 
-.PHONY: demo test bench clean
+.PHONY: demo test test-slow bench clean
 
 $(STAMP): pyproject.toml
 	python3 -m venv $(VENV)
@@ -18,16 +18,15 @@ demo: $(STAMP)
 test: $(STAMP)
 	$(VENV)/bin/ruff check .
 	$(VENV)/bin/ruff format --check .
+	PYTHON=$(PY) bash scripts/typecheck.sh
 	$(PY) -m pytest
 	PYTHON=$(PY) bash scripts/check_wheel.sh
 
+test-slow: $(STAMP)
+	$(PY) -m pytest -m slow
+
 bench: $(STAMP)
-	$(PY) -m benchmarks.run_all
-	$(PY) -m benchmarks.foundation_accuracy
-	$(PY) -m benchmarks.gesture_retarget
-	$(PY) -m benchmarks.world
-	$(PY) -m benchmarks.learning
-	$(PY) -m benchmarks.social_envs
+	$(PY) -m benchmarks
 
 clean:
 	rm -rf $(VENV) build *.egg-info

@@ -1,14 +1,13 @@
-"""Accuracy figures of the foundation (the README's 'Measured' table): drift, driving, turning, tracking.
+"""Accuracy figures of the robot and its controllers (the README's 'Measured' table): drift, driving, turning, tracking.
 
 Run: `.venv/bin/python -m benchmarks.foundation_accuracy`. Reads PAL's motions from ../shared when present.
 """
 
 from __future__ import annotations
 
-import os
+import ari_twin  # noqa: F401  (first: it sets the off-screen GL default before MuJoCo is imported)
 
-os.environ.setdefault("MUJOCO_GL", "egl")
-
+# isort: split
 import numpy as np
 
 from ari_twin.controllers.ari import AriController

@@ -7,11 +7,12 @@ when present.
 
 from __future__ import annotations
 
+import ari_twin  # noqa: F401  (first: it sets the off-screen GL default before MuJoCo is imported)
+
+# isort: split
 import json
 import os
 import time
-
-os.environ.setdefault("MUJOCO_GL", "egl")
 
 import numpy as np
 

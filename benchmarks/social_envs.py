@@ -2,7 +2,7 @@
 one process, and in the fast fidelity also two independent processes at once (one per core, as the
 experiments run their jobs), summed. Random actions, episodes reset as they end.
 Run: `.venv/bin/python -m benchmarks.social_envs`.
-Targets (issue 6): 2,000 steps/s for gaze and 1,000 for social navigation, fast, on this 2-core CPU.
+Targets: 2,000 steps/s for gaze and 1,000 for social navigation, fast, on this 2-core CPU.
 """
 
 from __future__ import annotations

@@ -5,11 +5,10 @@ Run: `.venv/bin/python -m benchmarks.world [--video-seconds 60]`. Prints the row
 
 from __future__ import annotations
 
+import ari_twin  # noqa: F401  (first: it sets the off-screen GL default before MuJoCo is imported)
+
+# isort: split
 import argparse
-import os
-
-os.environ.setdefault("MUJOCO_GL", "egl")
-
 import resource
 import statistics
 import subprocess

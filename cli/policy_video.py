@@ -22,6 +22,7 @@ from ari_twin.learning.envs.reward_families import parse_task_spec
 from ari_twin.learning.experiments.meta_rl import infer_task
 from ari_twin.learning.rl.checkpoint import CheckpointError
 from ari_twin.learning.rl.pearl import PEARL
+from ari_twin.learning.rl.spaces import box_size
 from ari_twin.sim.cameras import Camera, FisheyeCamera, PinholeCamera
 from ari_twin.sim.video import OffscreenRenderer, write_video
 from ari_twin.sim.world import ROBOT_PREFIX
@@ -62,10 +63,10 @@ def run_policy(run: PolicyRun, out: Path) -> tuple[Path, dict]:
     family = metadata.get("family", "convex")
     options = {"episode_steps": run.episode_steps} if run.episode_steps else {}
     env = make_ari_env(run.env, fidelity="physics", family=family, people_dt_s=VIDEO_PEOPLE_DT_S, **options)
-    if env.observation_space.shape[0] != agent.observations:
+    if box_size(env.observation_space) != agent.observations:
         raise CheckpointError(
             f"checkpoint {run.checkpoint} expects {agent.observations} observations, {run.env} gives "
-            f"{env.observation_space.shape[0]}"
+            f"{box_size(env.observation_space)}"
         )
     task = parse_task_spec(run.task or f"{family}-seed:0", len(env.components))
     env.set_task(task)

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -66,7 +67,7 @@ def save_trajectory(path: Path | str, trajectory: JointTrajectory) -> Path:
     path = Path(path)
     if path.suffix != ".npz":
         raise MotionFileError(f"trajectory files are .npz, got '{path}'")
-    arrays = {"joint_names": np.array(trajectory.joint_names), "t": trajectory.t, "q": trajectory.q}
+    arrays: dict[str, Any] = {"joint_names": np.array(trajectory.joint_names), "t": trajectory.t, "q": trajectory.q}
     arrays.update({k: v for k in ("qd", "qdd") if (v := getattr(trajectory, k)) is not None})
     with atomic_output(path) as tmp, tmp.open("wb") as f:
         np.savez(f, **arrays)

@@ -53,7 +53,8 @@ def _parse_motion(source: str, name: str, body: object) -> Motion:
     if not isinstance(points, list) or not points:
         raise _motion_error(source, name, "'points' must be a non-empty list")
     limits = JointLimits.for_joints(joints)
-    times, positions = [], []
+    times: list[float] = []
+    positions: list[np.ndarray] = []
     for k, point in enumerate(points):
         where = f"point {k}"
         if not isinstance(point, dict) or "time_from_start" not in point or "positions" not in point:

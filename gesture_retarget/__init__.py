@@ -1,1 +1,1 @@
-"""Placeholder package: filled by its own issue (see the issue tracker)."""
+"""Gesture retargeting: the pose format, Pinocchio IK onto ARI's arms and head, ruckig smoothing, limit checks."""

@@ -111,6 +111,7 @@ class RetargetIK:
         regular = s.previous_weight + s.home_weight
         for _ in range(s.iterations):
             achieved, jacobian = self._directions(q, with_jacobian=True)
+            assert jacobian is not None  # asked for
             residual = (achieved - targets).ravel()
             hessian = jacobian.T @ jacobian + regular * np.eye(len(q))
             gradient = jacobian.T @ residual + s.previous_weight * (q - q_previous) + s.home_weight * (q - home)

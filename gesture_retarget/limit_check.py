@@ -9,8 +9,9 @@ to run before a gesture goes anywhere near the real robot.
 
 from __future__ import annotations
 
+import dataclasses
+from dataclasses import dataclass
 from pathlib import Path
-from typing import NamedTuple
 
 import numpy as np
 
@@ -24,7 +25,8 @@ UNITS = {"position": "rad", "velocity": "rad/s", "acceleration": "rad/s^2", "jer
 MOTION_SAMPLE_RATE_HZ = 100.0
 
 
-class Violation(NamedTuple):
+@dataclass(frozen=True)
+class Violation:
     """Where one joint exceeds one limit: samples over it, the largest excess and when it happened."""
 
     joint: str
@@ -137,5 +139,5 @@ def violations_json(results: dict[str, list[Violation]]) -> dict:
     """The same as plain data: {trajectory: [violation, ...]} and a verdict."""
     return {
         "ok": not any(results.values()),
-        "trajectories": {name: [v._asdict() for v in violations] for name, violations in results.items()},
+        "trajectories": {name: [dataclasses.asdict(v) for v in violations] for name, violations in results.items()},
     }

@@ -1,1 +1,1 @@
-"""Placeholder package: filled by its own issue (see the issue tracker)."""
+"""Learning: RL algorithms (SAC, PEARL, RBF-PEARL, QL / SF-QL / SFR-QL), gymnasium environments, experiments."""

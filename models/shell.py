@@ -3,7 +3,7 @@
 The visual mesh `ari_mjcf/assets/body_shell.obj` is our own: a superellipse ring at every section of
 `ari_v1.BODY_SECTIONS_M`, stitched into a closed surface. The collision boxes in `ari.xml` are the
 bounding boxes of pairs of consecutive sections (`collision_boxes`). Regenerate with
-`python -m models.shell`; a test checks that the committed files agree with these functions.
+`python -m ari_twin.models.shell`; a test checks that the committed files agree with these functions.
 """
 
 from __future__ import annotations

@@ -1,1 +1,1 @@
-"""Placeholder package: filled by its own issue (see the issue tracker)."""
+"""Perception of people from ARI's cameras (detection, re-identification, tracking, landmarks): not built yet."""

@@ -11,9 +11,15 @@ python3 -m venv "$work/venv"
 cd "$work"
 MUJOCO_GL=egl "$work/venv/bin/ari-twin" info --json > info.json
 "$work/venv/bin/python" - <<'PY'
-import json, pathlib, models
+import importlib.util, json, pathlib, sys, zipfile
+from ari_twin import models
 info = json.loads(pathlib.Path("info.json").read_text())
 assert len(info["actuators"]) == 14, info["actuators"]
 assert "site-packages" in str(models.SCENE_XML), models.SCENE_XML
-print(f"wheel OK: {len(info['joints'])} joints, model files from {models.ARI_MJCF_DIR}")
+wheel = next(pathlib.Path("dist").glob("ari_twin-*.whl"))
+tops = {name.split("/")[0] for name in zipfile.ZipFile(wheel).namelist() if ".dist-info/" not in name}
+assert tops == {"ari_twin"}, f"the wheel installs more than one top-level package: {sorted(tops)}"
+for generic in ("sim", "models", "learning", "controllers", "perception", "gesture_retarget", "base", "cli"):
+    assert importlib.util.find_spec(generic) is None, f"'import {generic}' finds something after installing the wheel"
+print(f"wheel OK: one top-level package (ari_twin), {len(info['joints'])} joints, model files from {models.ARI_MJCF_DIR}")
 PY

@@ -1,9 +1,8 @@
 """Render models/ari_mjcf/ari.png: ARI at home from the two observer cameras of scene.xml (full quality)."""
 
-import os
+import ari_twin  # noqa: F401  (first: it sets the off-screen GL default before MuJoCo is imported)
 
-os.environ.setdefault("MUJOCO_GL", "egl")
-
+# isort: split
 import imageio.v2 as imageio
 import mujoco
 import numpy as np

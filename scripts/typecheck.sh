@@ -6,6 +6,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 python=${PYTHON:-.venv/bin/python}
+[[ $python == /* || $python != */* ]] || python=$PWD/$python  # absolute: mypy runs from the link tree
 tree=build/typecheck/ari_twin
 rm -rf build/typecheck
 mkdir -p "$tree"
@@ -14,4 +15,6 @@ for folder in base models sim controllers gesture_retarget perception learning c
     ln -s "../../../$folder" "$tree/$folder"
 done
 cd build/typecheck
-"$python" -m mypy --config-file ../../pyproject.toml -p ari_twin
+set -o pipefail
+# Report the checkout's paths (sim/world.py), not the link tree's (ari_twin/sim/world.py).
+"$python" -m mypy --config-file ../../pyproject.toml -p ari_twin | sed -E 's#^ari_twin/([a-z_]+/)#\1#'

@@ -220,7 +220,8 @@ class SequenceRecorder:
 
     def coco(self) -> dict:
         """COCO-keypoints document: images, annotations (visible boxes, 18 keypoints), one 'person' category."""
-        images, annotations = [], []
+        images: list[dict] = []
+        annotations: list[dict] = []
         for f, truths in enumerate(self.frames, start=1):
             images.append(
                 {

@@ -81,10 +81,10 @@ class WorldConfig:
         furniture = self.furniture if self.furniture is not None else scenario_furniture(self.scenario, room)
         resolved = WorldConfig(
             scenario=self.scenario,
-            room_size_m=tuple(room),
+            room_size_m=(float(room[0]), float(room[1])),
             num_people=self.num_people,
             groups=self.groups,
-            robot_pose=tuple(robot),
+            robot_pose=(float(robot[0]), float(robot[1]), float(robot[2])),
             control_dt_s=self.control_dt_s,
             people_dt_s=self.people_dt_s,
             seed=self.seed,

@@ -2,10 +2,9 @@
 
 from __future__ import annotations
 
-import os
+import ari_twin  # noqa: F401  (first: it sets the off-screen GL default before MuJoCo is imported)
 
-os.environ.setdefault("MUJOCO_GL", "egl")  # before MuJoCo is imported by any test module
-
+# isort: split
 from pathlib import Path
 
 import mujoco

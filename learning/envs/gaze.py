@@ -17,7 +17,7 @@ ARI stands at (14, 5) facing the reception room; 5 people walk, gather in conver
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any, ClassVar
+from typing import Any
 
 import cv2
 import gymnasium as gym
@@ -86,7 +86,7 @@ def split_observation(obs: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarr
 class AriGazeEnv(TwinEnv):
     """Gaze control on the twin; keyword options override GazeConfig fields (e.g. fidelity="physics")."""
 
-    metadata: ClassVar[dict] = {"render_modes": []}
+    metadata = {"render_modes": []}  # noqa: RUF012  (gymnasium declares it per instance)
     components = COMPONENTS
     video_camera = "head"
     config: GazeConfig

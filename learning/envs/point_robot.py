@@ -7,8 +7,6 @@ on the upper half of the unit circle. Episodes last 20 steps. Tasks are goal ang
 
 from __future__ import annotations
 
-from typing import ClassVar
-
 import gymnasium as gym
 import numpy as np
 
@@ -24,7 +22,7 @@ def sample_goal_angles(rng: np.random.Generator, count: int) -> np.ndarray:
 class PointRobotEnv(gym.Env):
     """Observation: position (2,); action: displacement (2,) in [-0.1, 0.1]; reward: -|goal - position|."""
 
-    metadata: ClassVar[dict] = {"render_modes": []}
+    metadata = {"render_modes": []}  # noqa: RUF012  (gymnasium declares it per instance)
 
     def __init__(self, goal_angle: float = np.pi / 2) -> None:
         self.observation_space = gym.spaces.Box(-np.inf, np.inf, shape=(2,), dtype=np.float32)

@@ -15,7 +15,6 @@ centres uniform in [0, 1] and widths (standard deviations) uniform in [0.05, 0.2
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import ClassVar
 
 import gymnasium as gym
 import numpy as np
@@ -93,7 +92,7 @@ def encode_state(position: np.ndarray, heading: float) -> np.ndarray:
 class RacerEnv(gym.Env):
     """gymnasium environment; `info["features"]` holds phi(s') of each step. Task via options or set_task."""
 
-    metadata: ClassVar[dict] = {"render_modes": []}
+    metadata = {"render_modes": []}  # noqa: RUF012  (gymnasium declares it per instance)
 
     def __init__(self, task: RacerTask | None = None) -> None:
         self.observation_space = gym.spaces.Box(0.0, 1.0, shape=(GRID * GRID + ORIENTATION_RBFS,), dtype=np.float32)

@@ -20,7 +20,7 @@ Episodes are not cut short at the goal (the task may reward staying there); succ
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any, ClassVar
+from typing import Any
 
 import gymnasium as gym
 import numpy as np
@@ -79,7 +79,7 @@ def action_to_twist(action: np.ndarray) -> Twist:
 class AriSocialNavEnv(TwinEnv):
     """Social navigation on the twin; keyword options override SocialNavConfig fields."""
 
-    metadata: ClassVar[dict] = {"render_modes": []}
+    metadata = {"render_modes": []}  # noqa: RUF012  (gymnasium declares it per instance)
     components = COMPONENTS
     config: SocialNavConfig
 
@@ -132,6 +132,6 @@ class AriSocialNavEnv(TwinEnv):
         crowd, twin = self.twin.crowd, self.twin
         pose, twist = twin.robot_pose(), twin.base_twist()
         orientation = np.stack([np.cos(crowd.heading), np.sin(crowd.heading)], -1)
-        robot = [twist.linear_m_s, twist.angular_rad_s, pose[0], pose[1], np.cos(pose[2]), np.sin(pose[2])]
+        robot = np.array([twist.linear_m_s, twist.angular_rad_s, pose[0], pose[1], np.cos(pose[2]), np.sin(pose[2])])
         parts = [crowd.position.ravel(), crowd.velocity.ravel(), orientation.ravel(), robot, self.goal]
         return np.concatenate(parts).astype(np.float32)

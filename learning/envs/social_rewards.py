@@ -22,7 +22,7 @@ from ari_twin.sim.people.social_force import SocialForceParameters
 from ari_twin.sim.people.vector_math import row_norms
 
 COMPONENTS = ("goal", "collision", "social", "approach", "velocity")
-PROXEMIC_ZONES_M = {"intimate": 0.45, "personal": 1.2, "social": 3.6}  # Hall's distances, as the issue gives
+PROXEMIC_ZONES_M = {"intimate": 0.45, "personal": 1.2, "social": 3.6}  # Hall's proxemic distances [m]
 
 
 @dataclass(frozen=True, kw_only=True)

@@ -15,8 +15,15 @@ import numpy as np
 class TaskConditionedEnv(Protocol):
     """A gymnasium env (Box observations (S,), Box actions (A,)) that takes its task from set_task."""
 
-    observation_space: gym.spaces.Box
-    action_space: gym.spaces.Box
+    @property
+    def observation_space(self) -> gym.Space[Any]:
+        """A flat Box (S,) (checked by learning.rl.spaces.check_spaces before training)."""
+        ...
+
+    @property
+    def action_space(self) -> gym.Space[Any]:
+        """A flat Box (A,)."""
+        ...
 
     def set_task(self, task: Any) -> None:
         """Use `task` from the next step on."""

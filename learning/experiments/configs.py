@@ -23,7 +23,7 @@ def from_dict(cls: type[T], data: dict[str, Any], where: str = "config") -> T:
     if unknown:
         raise ValueError(f"{where}: unknown field(s) {unknown}; valid: {sorted(fields)}")
     hints = typing.get_type_hints(cls)
-    values = {}
+    values: dict[str, Any] = {}
     for name, value in data.items():
         kind = hints[name]
         if dataclasses.is_dataclass(kind):

@@ -18,6 +18,7 @@ import dataclasses
 from dataclasses import dataclass, field
 from typing import Any
 
+import gymnasium as gym
 import numpy as np
 import torch
 from tqdm import tqdm
@@ -26,7 +27,7 @@ from ari_twin.learning.envs.task_conditioned import TaskConditionedEnv
 from ari_twin.learning.rl.pearl import PEARL, PEARLConfig
 from ari_twin.learning.rl.replay import ReplayBuffer
 from ari_twin.learning.rl.sac import SAC, SACConfig
-from ari_twin.learning.rl.spaces import check_spaces
+from ari_twin.learning.rl.spaces import box_size, check_spaces
 
 CONDITIONINGS = ("pearl", "rbf", "matched")
 
@@ -61,7 +62,9 @@ def transition_vector(obs: np.ndarray, action: np.ndarray, reward: float, next_o
 
 
 def _scale(env: TaskConditionedEnv) -> np.ndarray:
-    return np.asarray(env.action_space.high, float)
+    space = env.action_space
+    assert isinstance(space, gym.spaces.Box)  # check_spaces ran first
+    return np.asarray(space.high, float)
 
 
 def rollout(agent: PEARL, env: TaskConditionedEnv, z: np.ndarray, deterministic: bool = False) -> list[tuple]:
@@ -124,7 +127,7 @@ def meta_train(
     rng = np.random.default_rng(seed)
     env.reset(seed=seed)
     check_spaces("PEARL", env.observation_space, env.action_space)
-    obs_size, action_size = env.observation_space.shape[0], env.action_space.shape[0]
+    obs_size, action_size = box_size(env.observation_space), box_size(env.action_space)
     pearl_config = dataclasses.replace(config.pearl, conditioning=conditioning, latent=config.latent)  # type: ignore[arg-type]
     agent = PEARL(obs_size, action_size, pearl_config, seed=seed)
     shapes = {"obs": (obs_size,), "action": (action_size,), "reward": (), "next_obs": (obs_size,), "done": ()}
@@ -167,7 +170,7 @@ def sac_200(config: MetaConfig, env: TaskConditionedEnv, tasks: list[Any], seed:
     torch.set_num_threads(1)
     rng = np.random.default_rng(seed)
     env.reset(seed=seed)
-    obs_size, action_size = env.observation_space.shape[0], env.action_space.shape[0]
+    obs_size, action_size = box_size(env.observation_space), box_size(env.action_space)
     scale = _scale(env)
     reward_scale = config.pearl.reward_scale
     returns = []

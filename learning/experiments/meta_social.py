@@ -1,6 +1,6 @@
 """D6.5's meta-RL reward-family experiments on the twin: PEARL (parameter-matched) vs RBF-PEARL vs SAC-200.
 
-Run: `python -m learning.experiments.meta_social [--config results/meta_social/config.json] [--experiments
+Run: `python -m ari_twin.learning.experiments.meta_social [--config results/meta_social/config.json] [--experiments
 gaze-convex,gaze-mlp,nav-convex] [--iterations N --seeds 0,1,2] [--out results/meta_social]`.
 Experiments (D6.5 section 5.1.3): gaze control with convex and random-MLP reward families (latent d = 3,
 k = 9 RBF units) and social navigation with convex families (d = 5, k = 5); meta-training tasks and
@@ -138,7 +138,8 @@ def reference_returns(name: str, meta: MetaConfig, seed: int = 0) -> dict[str, f
 
     def go_to_goal(_: np.ndarray) -> np.ndarray:
         x, y, yaw = env.twin.robot_pose()
-        bearing = wrap_angle(np.arctan2(env.goal[1] - y, env.goal[0] - x) - yaw)
+        goal = env.goal  # type: ignore[attr-defined]  # only social-nav has one
+        bearing = wrap_angle(np.arctan2(goal[1] - y, goal[0] - x) - yaw)
         return np.array([np.clip(2.0 * bearing, -1, 1), max(0.0, np.cos(bearing)) ** 4])
 
     policies = {"still": still, "random": random, **({"go_to_goal": go_to_goal} if env_name == "social-nav" else {})}
@@ -153,7 +154,7 @@ def reference_returns(name: str, meta: MetaConfig, seed: int = 0) -> dict[str, f
             total, done = 0.0, False
             while not done:
                 obs, reward, terminated, truncated, _ = env.step(policy(obs))
-                total, done = total + reward, terminated or truncated
+                total, done = total + float(reward), terminated or truncated
             totals.append(total)
         returns[label] = float(np.mean(totals))
     return returns

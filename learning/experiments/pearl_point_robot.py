@@ -1,7 +1,8 @@
 """Validate PEARL, RBF-PEARL and the parameter-matched PEARL on the point robot's half-circle goals.
 
-Run: `python -m learning.experiments.pearl_point_robot [--iterations 40 --seeds 0,1 --out results/pearl_point_robot]`.
-Meta-training and meta-test as in `learning.experiments.meta_rl`: each iteration collects, for 5 training tasks,
+Run: `python -m ari_twin.learning.experiments.pearl_point_robot [--iterations 40 --seeds 0,1
+--out results/pearl_point_robot]`. Meta-training and meta-test as in `ari_twin.learning.experiments.meta_rl`:
+each iteration collects, for 5 training tasks,
 with z from the posterior of that task's recent transitions, then takes 50 gradient steps on
 meta-batches of 10 tasks (64 context transitions, 64 RL transitions each). Meta-test on held-out goals, as D6.5
 describes: explore 200 steps with z drawn from the prior, take z as the mean of the posterior means of

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Any
 
 import matplotlib
 
@@ -12,8 +13,9 @@ import matplotlib.pyplot as plt
 from ari_twin.base.atomic import atomic_output
 
 
-def new_axes(width_in: float = 7.0, height_in: float = 4.0, columns: int = 1) -> tuple[plt.Figure, plt.Axes]:
-    """A figure of the given size [inches] with one set of axes, or an array of `columns` side by side."""
+def new_axes(width_in: float = 7.0, height_in: float = 4.0, columns: int = 1) -> tuple[plt.Figure, Any]:
+    """A figure of the given size [inches] with one set of axes, or an array of `columns` side by side (Any:
+    matplotlib types the two alike)."""
     return plt.subplots(1, columns, figsize=(width_in, height_in))
 
 

@@ -1,6 +1,6 @@
 """D6.5's racer comparison: QL, SF-QL and SFR-QL over sequential tasks with GPI transfer.
 
-Run: `python -m learning.experiments.racer_transfer [--tasks 8 --steps-per-task 8000 --runs 5
+Run: `python -m ari_twin.learning.experiments.racer_transfer [--tasks 8 --steps-per-task 8000 --runs 5
 --workers 2 --ray ADDRESS --out DIR]`. Every run draws its own task sequence (the same for all agents
 of that run) from the seed; runs and agents are independent jobs, run in parallel local processes
 (one torch thread each) or on a Ray cluster; the same seeds give the same results either way.

@@ -1,6 +1,6 @@
 """Validate our SAC on gymnasium's Pendulum-v1, and compare it with Stable-Baselines3's SAC on the same budget.
 
-Run: `python -m learning.experiments.sac_pendulum [--steps 20000 --seeds 0,1,2 --out results/sac_pendulum]`.
+Run: `python -m ari_twin.learning.experiments.sac_pendulum [--steps 20000 --seeds 0,1,2 --out results/sac_pendulum]`.
 Both agents: 2 x 256 networks, learning rate 3e-4, batch 256, 1,000 random steps first, one update per
 step, automatic entropy tuning. Evaluation: 5 deterministic episodes every 2,000 steps. Writes the
 config, the evaluation curves, the final returns and wall times, and a plot. SB3 is optional
@@ -74,7 +74,7 @@ def train_ours(config: PendulumConfig, seed: int, out: Path | None = None) -> di
     for step in tqdm(range(1, config.steps + 1), desc=f"SAC seed {seed}", unit="step", leave=False):
         action = rng.uniform(-1, 1, 1) if step <= config.random_steps else agent.act(obs)
         next_obs, reward, terminated, truncated, _ = env.step(2.0 * action)
-        buffer.add(obs=obs, action=action, reward=reward, next_obs=next_obs, done=float(terminated))
+        buffer.add(obs=obs, action=action, reward=float(reward), next_obs=next_obs, done=float(terminated))
         obs = next_obs
         if terminated or truncated:
             obs, _ = env.reset()

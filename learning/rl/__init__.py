@@ -1,1 +1,1 @@
-"""Reinforcement learning algorithms: Q-learning with successor features (SF, SFR) and GPI; SAC."""
+"""Reinforcement learning algorithms: SAC, PEARL and RBF-PEARL; Q-learning with successor features (SF, SFR) and GPI."""

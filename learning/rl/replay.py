@@ -15,7 +15,9 @@ class ReplayBuffer:
             raise ValueError(f"replay capacity must be >= 1, got {capacity}")
         dtypes = dtypes or {}
         self.capacity = capacity
-        self.arrays = {k: np.zeros((capacity, *s), dtype=dtypes.get(k, np.float32)) for k, s in shapes.items()}
+        self.arrays: dict[str, np.ndarray] = {
+            k: np.zeros((capacity, *s), dtype=dtypes.get(k, np.float32)) for k, s in shapes.items()
+        }
         self.size = 0
         self._next = 0
 

@@ -8,6 +8,13 @@ CONTINUOUS = ("SAC", "PEARL")
 DISCRETE = ("QL", "SF-QL", "SFR-QL")
 
 
+def box_size(space: gym.Space) -> int:
+    """The length of a flat Box space; ValueError for any other space."""
+    if not isinstance(space, gym.spaces.Box) or len(space.shape) != 1:
+        raise ValueError(f"expected a flat Box space, got {space}")
+    return int(space.shape[0])
+
+
 def check_spaces(algorithm: str, observation_space: gym.Space, action_space: gym.Space) -> None:
     """Raise ValueError naming the algorithm and the space that does not fit it."""
     if algorithm not in CONTINUOUS + DISCRETE:

@@ -160,11 +160,11 @@ def add_avatar(worldbody: mjcf.Element, name: str, look: PersonLook) -> None:
         rgba=rgba["skin"],
         **common,
     )  # nose
-    for side in (1, -1):
+    for eye_side in (1, -1):
         head.add(
             "geom",
             type="sphere",
-            pos=[0.86 * r, side * 0.36 * r, 0.22 * r],
+            pos=[0.86 * r, eye_side * 0.36 * r, 0.22 * r],
             size=[0.12 * r],
             rgba=(0.05, 0.05, 0.08, 1),
             **common,
@@ -185,14 +185,14 @@ def add_avatar(worldbody: mjcf.Element, name: str, look: PersonLook) -> None:
         "shin": (SHIN, 0.046 * w, "trousers"),
     }
     for side in ("left", "right"):
-        for segment, (length, radius, colour) in limbs.items():
+        for segment, (length, radius, cloth) in limbs.items():
             b = body(f"{segment}_{side}")
             b.add(
                 "geom",
                 type="capsule",
                 fromto=[0, 0, 0, 0, 0, -length * h + radius * h],
                 size=[radius * h],
-                rgba=rgba[colour],
+                rgba=rgba[cloth],
                 **common,
             )
         foot = body(f"foot_{side}")

@@ -71,3 +71,37 @@ def test_console_script_runs_in_a_subprocess():
         [sys.executable, "-m", "ari_twin.cli.main", "info"], capture_output=True, text=True, check=True
     )
     assert "head_2_joint" in result.stdout
+
+
+def test_render_command_writes_the_video_and_ground_truth(tmp_path, capsys):
+    out, gt = tmp_path / "world.mp4", tmp_path / "gt"
+    args = [
+        "render",
+        "--seconds",
+        "0.2",
+        "--people",
+        "1",
+        "--views",
+        "fisheye",
+        "--out",
+        str(out),
+        "--export-gt",
+        str(gt),
+    ]
+    assert main(args) == 0
+    assert f"wrote {out}" in capsys.readouterr().out
+    assert len(list(iio.imiter(out))) == 6  # 0.2 s at 30 fps
+    assert json.loads((gt / "world.json").read_text())["people"][0]["height_m"] > 1.4
+    assert (gt / "fisheye" / "gt" / "gt.txt").is_file()
+
+
+def test_render_command_rejects_a_bad_view_before_any_work(tmp_path, capsys):
+    assert main(["render", "--views", "thermal", "--out", str(tmp_path / "w.mp4")]) == 2
+    assert "unknown view" in capsys.readouterr().err and not (tmp_path / "w.mp4").exists()
+
+
+def test_demo_command_plays_the_demo_motions(tmp_path, capsys):
+    out = tmp_path / "demo.mp4"
+    assert main(["demo", "--out", str(out), "--width", "64", "--height", "48", "--fps", "2"]) == 0
+    frames = list(iio.imiter(out))
+    assert frames[0].shape == (48, 64, 3) and len(frames) > 10

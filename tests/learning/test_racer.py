@@ -36,8 +36,14 @@ def test_same_seed_same_trajectory_and_reset_randomises():
 
     np.testing.assert_array_equal(rollout(3), rollout(3))
     assert not np.allclose(rollout(3), rollout(4))
-    first = rollout(3)[0]
-    assert first is not rollout(3)[0]
+
+
+def test_observations_do_not_share_memory_with_the_environment():
+    reference, scribbled = RacerEnv(), RacerEnv()
+    expected = [reference.reset(seed=3)[0], reference.step(1)[0]]
+    obs, _ = scribbled.reset(seed=3)
+    obs[:] = -1.0  # a caller writing into an observation must not change the environment
+    np.testing.assert_array_equal(scribbled.step(1)[0], expected[1])
 
 
 def test_torus_wraps_and_features_are_normalised_distances():

@@ -13,7 +13,15 @@ from ari_twin.base.errors import ConfigError
 from ari_twin.cli.render import RenderRequest, render_world
 from ari_twin.sim.audio import SoundMapConfig, bin_centres, directions_of_arrival, sound_map
 from ari_twin.sim.cameras import FisheyeCamera, PinholeCamera
-from ari_twin.sim.ground_truth import OUT_OF_VIEW, VISIBLE, PeopleIndex, SequenceRecorder, people_truth
+from ari_twin.sim.ground_truth import (
+    OCCLUDED,
+    OUT_OF_VIEW,
+    VISIBLE,
+    PeopleIndex,
+    PersonTruth,
+    SequenceRecorder,
+    people_truth,
+)
 from ari_twin.sim.world import SCENARIOS, World, WorldConfig
 
 
@@ -146,7 +154,26 @@ def test_render_rejects_unknown_views():
         RenderRequest(world=WorldConfig(), seconds=1.0, views=("thermal",)).validate()
 
 
-def test_recorder_writes_mot_rows():
-    recorder = SequenceRecorder("cam", 100, 100)
-    recorder.add([])
-    assert recorder.mot_lines() == [] and recorder.coco()["annotations"] == []
+def _truth(track_id: int, box: tuple[float, float, float, float] | None, flags: list[int]) -> PersonTruth:
+    landmarks = np.tile([[10.0, 20.0]], (18, 1)) + np.arange(18)[:, None]
+    return PersonTruth(track_id, box, box, 0.75, landmarks, np.array(flags), speaking=track_id == 2)
+
+
+def test_recorder_writes_mot_rows_and_coco_keypoints_of_the_people_in_view():
+    recorder = SequenceRecorder("cam", 100, 80)
+    flags = [VISIBLE] * 6 + [OCCLUDED] * 6 + [OUT_OF_VIEW] * 6
+    recorder.add([_truth(1, (10.0, 20.0, 29.0, 59.0), flags), _truth(2, None, [OUT_OF_VIEW] * 18)])
+    recorder.add([_truth(2, (0.0, 0.0, 9.0, 9.0), [VISIBLE] * 18)])
+    # MOTChallenge: 1-based frame and id, left, top, width, height, conf 1, class 1, visibility; no row out of view.
+    assert recorder.mot_lines() == ["1,1,10.00,20.00,19.00,39.00,1,1,0.750", "2,2,0.00,0.00,9.00,9.00,1,1,0.750"]
+    coco = recorder.coco()
+    assert [image["id"] for image in coco["images"]] == [1, 2]
+    assert coco["images"][0]["width"] == 100 and coco["images"][0]["height"] == 80
+    first, second = coco["annotations"]
+    assert (first["image_id"], first["track_id"], second["image_id"], second["track_id"]) == (1, 1, 2, 2)
+    assert first["bbox"] == [10.0, 20.0, 20.0, 40.0]  # COCO [x, y, w, h] of an inclusive pixel box
+    assert first["area"] == 800.0 and first["num_keypoints"] == 12 and not first["speaking"] and second["speaking"]
+    keypoints = np.array(first["keypoints"]).reshape(18, 3)
+    np.testing.assert_array_equal(keypoints[:, 2], flags)
+    np.testing.assert_array_equal(keypoints[:12, :2], np.tile([[10.0, 20.0]], (12, 1)) + np.arange(12)[:, None])
+    assert (keypoints[12:, :2] == 0).all()  # COCO writes (0, 0, 0) for a keypoint out of view

@@ -1,15 +1,15 @@
-"""Benchmarks of the foundation: physics, ruckig, Pinocchio, off-screen rendering.
+"""Speed of the robot and its controllers: physics, ruckig, Pinocchio, off-screen rendering.
 
-Run with `make bench` (or `python -m benchmarks.run_all`). Each number is the median of repeated runs,
-single-threaded. Prints a Markdown table to paste into BENCHMARKS.md.
+Run with `make bench` (all of them) or `python -m benchmarks.foundation_speed`. Each number is the median of
+repeated runs, single-threaded. Prints a Markdown table to paste into BENCHMARKS.md.
 """
 
 from __future__ import annotations
 
+import ari_twin  # noqa: F401  (first: it sets the off-screen GL default before MuJoCo is imported)
+
+# isort: split
 import os
-
-os.environ.setdefault("MUJOCO_GL", "egl")
-
 import platform
 import statistics
 import time
