@@ -17,17 +17,15 @@ import cv2
 import numpy as np
 
 from ari_twin.base.errors import ConfigError
+from ari_twin.cli.render import PANEL_HEIGHT, ari_camera
 from ari_twin.learning.envs import ARI_ENVS, make_ari_env
 from ari_twin.learning.envs.reward_families import parse_task_spec
 from ari_twin.learning.experiments.meta_rl import infer_task
 from ari_twin.learning.rl.checkpoint import CheckpointError
 from ari_twin.learning.rl.pearl import PEARL
 from ari_twin.learning.rl.spaces import box_size
-from ari_twin.sim.cameras import Camera, FisheyeCamera, PinholeCamera
 from ari_twin.sim.video import OffscreenRenderer, write_video
-from ari_twin.sim.world import ROBOT_PREFIX
 
-PANEL_HEIGHT = 448  # [px], as `ari-twin render`'s panels
 VIDEO_PEOPLE_DT_S = 0.04
 FRAMES_PER_STEP = 5  # 0.2 s steps at 25 frames per second
 
@@ -74,11 +72,7 @@ def run_policy(run: PolicyRun, out: Path) -> tuple[Path, dict]:
     z, _ = infer_task(agent, env, run.exploration_steps, np.random.default_rng(run.seed))
     world = env.physics_world
     overview = OffscreenRenderer(world.model, 800, PANEL_HEIGHT)
-    camera: Camera = (
-        PinholeCamera(world.model, ROBOT_PREFIX + "head_front_camera", 597, PANEL_HEIGHT)
-        if env.video_camera == "head"
-        else FisheyeCamera(world.model, ROBOT_PREFIX + "front_fisheye_camera", 800, PANEL_HEIGHT)
-    )
+    camera = ari_camera(world.model, env.video_camera)
     frames: list[np.ndarray] = []
     shown = EpisodeText()
     periods_per_frame = round(env.config.step_s / FRAMES_PER_STEP / world.config.control_dt_s)

@@ -1,6 +1,6 @@
 """`ari-twin render`: a world's views as one synchronised video, with optional ground-truth overlays.
 
-Views: ARI's torso fisheye (800 x 448), its head camera (600 x 448: 80 deg wide at the model's
+Views: ARI's torso fisheye (800 x 448), its head camera (597 x 448: 80 deg wide at the model's
 64.4 deg vertical field of view), and an external observer camera (800 x 448), side by side. With
 --annotate: boxes, track ids, skeletons and a speaker marker on the cameras, and the sound map as a
 fourth panel. ARI stands still and turns its head toward the strongest sound source. --export-gt
@@ -14,6 +14,7 @@ import json
 from dataclasses import dataclass
 from pathlib import Path
 
+import mujoco
 import numpy as np
 
 from ari_twin.base.atomic import atomic_output
@@ -29,7 +30,17 @@ from ari_twin.sim.world import ROBOT_PREFIX, SCENARIOS, World, WorldConfig
 NAME = "render"
 HELP = "a world with people: ARI's cameras and an observer, as one video"
 VIEWS = ("fisheye", "head", "external")
-PANEL_HEIGHT = 448
+PANEL_HEIGHT = 448  # [px], every panel of a mosaic video
+
+
+def ari_camera(model: mujoco.MjModel, view: str, quality: str = "fast") -> Camera:
+    """ARI's torso fisheye ("fisheye", 800 x 448) or head camera ("head", 597 x 448: 80 deg wide) in a world
+    built with ROBOT_PREFIX."""
+    if view == "fisheye":
+        return FisheyeCamera(model, ROBOT_PREFIX + "front_fisheye_camera", 800, PANEL_HEIGHT, quality=quality)
+    if view == "head":
+        return PinholeCamera(model, ROBOT_PREFIX + "head_front_camera", 597, PANEL_HEIGHT, quality=quality)
+    raise ConfigError(f"unknown camera view '{view}'; valid: fisheye, head")
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -60,15 +71,7 @@ def render_world(request: RenderRequest, out: Path) -> Path:
     ari = AriController(world.sim)
     model, data = world.model, world.data
     index = PeopleIndex.build(model, len(world.looks))
-    cameras: dict[str, Camera] = {}
-    if "fisheye" in request.views:
-        cameras["fisheye"] = FisheyeCamera(
-            model, ROBOT_PREFIX + "front_fisheye_camera", 800, PANEL_HEIGHT, quality=request.quality
-        )
-    if "head" in request.views:
-        cameras["head"] = PinholeCamera(
-            model, ROBOT_PREFIX + "head_front_camera", 597, PANEL_HEIGHT, quality=request.quality
-        )
+    cameras = {view: ari_camera(model, view, request.quality) for view in request.views if view != "external"}
     external = OffscreenRenderer(model, 800, PANEL_HEIGHT, request.quality) if "external" in request.views else None  # type: ignore[arg-type]
     recorders = {name: SequenceRecorder(name, cam.width, cam.height) for name, cam in cameras.items()}
     sound_config = SoundMapConfig()

@@ -13,6 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ari_twin.base.atomic import atomic_output
 from ari_twin.models import ARI_MJCF_DIR
 from ari_twin.models.ari_v1 import BODY_SECTIONS_M
 
@@ -78,9 +79,8 @@ def collision_boxes() -> list[tuple[np.ndarray, np.ndarray]]:
 
 def write_shell(path: Path = SHELL_OBJ) -> None:
     """Write the shell OBJ atomically (temporary file, then rename)."""
-    tmp = path.with_suffix(".obj.tmp")
-    tmp.write_text(shell_obj_text())
-    tmp.replace(path)
+    with atomic_output(path) as tmp:
+        tmp.write_text(shell_obj_text())
 
 
 if __name__ == "__main__":

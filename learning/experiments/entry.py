@@ -1,5 +1,5 @@
-"""What every experiment's command line shares: --config and --out, comma-separated lists, flag
-overrides of config fields, and the run's resolved config.json and exact command written atomically.
+"""What every experiment's command line shares: --config and --out, comma-separated list flags, and the
+run's resolved config.json and exact command written atomically (flags override fields via resolve_config).
 
 Usage in an experiment's `main()`:
     parser = experiment_parser(__doc__, Path("results/NAME"))
