@@ -13,6 +13,7 @@ import torch
 
 from ari_twin.learning.envs.racer import RacerEnv, RacerTask
 from ari_twin.learning.rl.pearl import PEARL, PEARLConfig
+from ari_twin.learning.rl.replay import random_transitions
 from ari_twin.learning.rl.sac import SAC, SACConfig
 from ari_twin.learning.rl.successor import SFRQLAgent, TransferConfig
 
@@ -31,14 +32,7 @@ def median_rate(run, count: int, repeats: int = 3) -> float:
 
 def sac_ours() -> float:
     agent = SAC(3, 1, SACConfig(), seed=0)
-    rng = np.random.default_rng(0)
-    batch = {
-        "obs": rng.normal(size=(256, 3)),
-        "action": rng.uniform(-1, 1, (256, 1)),
-        "reward": rng.normal(size=256),
-        "next_obs": rng.normal(size=(256, 3)),
-        "done": np.zeros(256),
-    }
+    batch = random_transitions(np.random.default_rng(0), 3, 1, 256)
     return median_rate(lambda: [agent.update(batch) for _ in range(UPDATES)], UPDATES)
 
 
@@ -63,14 +57,9 @@ def sac_sb3() -> float | None:
 
 def pearl_update_ms() -> float:
     agent = PEARL(2, 2, PEARLConfig(conditioning="rbf"), seed=0)
-    context = torch.rand(10, 64, 7)
-    batch = {
-        "obs": torch.rand(10, 64, 2),
-        "action": torch.rand(10, 64, 2),
-        "reward": torch.rand(10, 64),
-        "next_obs": torch.rand(10, 64, 2),
-        "done": torch.zeros(10, 64),
-    }
+    rng = np.random.default_rng(0)
+    context = torch.as_tensor(rng.normal(size=(10, 64, 7)).astype(np.float32))
+    batch = {k: torch.as_tensor(v) for k, v in random_transitions(rng, 2, 2, 64, tasks=10).items()}
     return 1e3 / median_rate(lambda: [agent.update(context, batch) for _ in range(20)], 20)
 
 

@@ -74,17 +74,17 @@ class AriSkeleton:
         full[self.index_q] = q
         return full
 
-    def points(self, q: np.ndarray, with_jacobians: bool = False) -> tuple[np.ndarray, np.ndarray | None]:
-        """The 10 pose joints in base_footprint (10, 3) [m], and their translation Jacobians (10, 3, 10)."""
-        pin_q = self.configuration(q)
-        if with_jacobians:
-            pin.computeJointJacobians(self.model, self.data, pin_q)
-        else:
-            pin.forwardKinematics(self.model, self.data, pin_q)
+    def points(self, q: np.ndarray) -> np.ndarray:
+        """The 10 pose joints in base_footprint (10, 3) [m]."""
+        pin.forwardKinematics(self.model, self.data, self.configuration(q))
+        pin.updateFramePlacements(self.model, self.data)
+        return np.array([self.data.oMf[f].translation for f in self.frame_ids])
+
+    def points_and_jacobians(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The 10 pose joints (10, 3) [m] and their translation Jacobians (10, 3, 10) [m/rad]."""
+        pin.computeJointJacobians(self.model, self.data, self.configuration(q))
         pin.updateFramePlacements(self.model, self.data)
         positions = np.array([self.data.oMf[f].translation for f in self.frame_ids])
-        if not with_jacobians:
-            return positions, None
         frame = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
         jacobians = np.array(
             [pin.getFrameJacobian(self.model, self.data, f, frame)[:3, self.index_q] for f in self.frame_ids]
@@ -93,6 +93,6 @@ class AriSkeleton:
 
     def bone_directions(self, q: np.ndarray) -> np.ndarray:
         """ARI's own pose: bone directions (9, 3) in the person's axes (ARI as the person)."""
-        positions, _ = self.points(q)
+        positions = self.points(q)
         vectors = np.array([positions[c] - positions[p] for p, c, _ in BONES])
         return (vectors / np.linalg.norm(vectors, axis=1, keepdims=True)) @ R_ARI_PERSON

@@ -83,12 +83,19 @@ class RetargetIK:
 
     def bone_errors_deg(self, q: np.ndarray, targets: np.ndarray) -> np.ndarray:
         """Angle [deg] between ARI's matched bones at q and the targets (6, 3)."""
-        achieved = self._directions(q)[0]
+        achieved = self._directions(q)
         cosine = np.clip(np.sum(achieved * targets, axis=1), -1.0, 1.0)
         return np.degrees(np.arccos(cosine))
 
-    def _directions(self, q: np.ndarray, with_jacobian: bool = False) -> tuple[np.ndarray, np.ndarray | None]:
-        points, jacobians = self.skeleton.points(q, with_jacobians=with_jacobian)
+    def _directions(self, q: np.ndarray) -> np.ndarray:
+        """ARI's matched bone directions (6, 3) at q."""
+        points = self.skeleton.points(q)
+        vectors = np.array([points[BONES[b][1]] - points[BONES[b][0]] for b in MATCHED_BONES])
+        return vectors / np.linalg.norm(vectors, axis=1, keepdims=True)
+
+    def _directions_and_jacobian(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Matched bone directions (6, 3) at q and their Jacobian (18, 10): d(v/|v|) = (I - d d^T) dv / |v|."""
+        points, jacobians = self.skeleton.points_and_jacobians(q)
         directions, rows = [], []
         for b in MATCHED_BONES:
             parent, child, _ = BONES[b]
@@ -96,9 +103,8 @@ class RetargetIK:
             length = np.linalg.norm(vector)
             d = vector / length
             directions.append(d)
-            if jacobians is not None:
-                rows.append((np.eye(3) - np.outer(d, d)) / length @ (jacobians[child] - jacobians[parent]))
-        return np.array(directions), (np.vstack(rows) if rows else None)
+            rows.append((np.eye(3) - np.outer(d, d)) / length @ (jacobians[child] - jacobians[parent]))
+        return np.array(directions), np.vstack(rows)
 
     def solve(self, directions: np.ndarray, q_previous: np.ndarray, dt_s: float) -> FrameResult:
         """Joint angles for one person frame (9, 3), starting from and staying near q_previous (10,)."""
@@ -110,8 +116,7 @@ class RetargetIK:
         home = self.skeleton.home
         regular = s.previous_weight + s.home_weight
         for _ in range(s.iterations):
-            achieved, jacobian = self._directions(q, with_jacobian=True)
-            assert jacobian is not None  # asked for
+            achieved, jacobian = self._directions_and_jacobian(q)
             residual = (achieved - targets).ravel()
             hessian = jacobian.T @ jacobian + regular * np.eye(len(q))
             gradient = jacobian.T @ residual + s.previous_weight * (q - q_previous) + s.home_weight * (q - home)

@@ -1,9 +1,13 @@
-"""Experiment configurations from JSON files: nested frozen dataclasses, validated field by field."""
+"""Experiment configurations from JSON files: nested frozen dataclasses, validated field by field, each
+field documented by the string written under it (an attribute docstring, as Sphinx reads them)."""
 
 from __future__ import annotations
 
+import ast
 import dataclasses
+import inspect
 import json
+import textwrap
 import typing
 from pathlib import Path
 from typing import Any, TypeVar
@@ -34,9 +38,25 @@ def from_dict(cls: type[T], data: dict[str, Any], where: str = "config") -> T:
 
 
 def resolve_config(cls: type[T], path: Path | str | None, overrides: dict[str, Any]) -> T:
-    """The config of a JSON file (or the defaults), with every override that is not None applied."""
+    """The config of a JSON file (or the defaults), with every override that is not None applied; keys are
+    field names, dotted for nested configs ("meta.iterations")."""
     config = load_config(cls, path) if path else cls()
-    return dataclasses.replace(config, **{k: v for k, v in overrides.items() if v is not None})  # type: ignore[type-var]
+    return with_overrides(config, {k: v for k, v in overrides.items() if v is not None})
+
+
+def with_overrides(config: T, overrides: dict[str, Any]) -> T:
+    """A copy of dataclass `config` with fields replaced; dotted keys reach into nested configs."""
+    top: dict[str, Any] = {}
+    nested: dict[str, dict[str, Any]] = {}
+    for key, value in overrides.items():
+        head, _, rest = key.partition(".")
+        if rest:
+            nested.setdefault(head, {})[rest] = value
+        else:
+            top[head] = value
+    for head, inner in nested.items():
+        top[head] = with_overrides(getattr(config, head), inner)
+    return dataclasses.replace(config, **top)  # type: ignore[type-var]
 
 
 def load_config(cls: type[T], path: Path | str) -> T:
@@ -47,3 +67,21 @@ def load_config(cls: type[T], path: Path | str) -> T:
     except (OSError, json.JSONDecodeError) as err:
         raise ValueError(f"cannot read config {path}: {err}") from err
     return from_dict(cls, data, str(path))
+
+
+def field_docs(cls: type) -> dict[str, str]:
+    """{field: docstring} of a dataclass, read from the string literal under each annotated field."""
+    body = ast.parse(textwrap.dedent(inspect.getsource(cls))).body[0]
+    if not isinstance(body, ast.ClassDef):
+        raise TypeError(f"{cls!r} is not a class")
+    docs = {}
+    for node, following in zip(body.body, body.body[1:]):
+        if (
+            isinstance(node, ast.AnnAssign)
+            and isinstance(node.target, ast.Name)
+            and isinstance(following, ast.Expr)
+            and isinstance(following.value, ast.Constant)
+            and isinstance(following.value.value, str)
+        ):
+            docs[node.target.id] = inspect.cleandoc(following.value.value)
+    return docs

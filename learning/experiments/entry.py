@@ -1,11 +1,10 @@
-"""What every experiment's command line shares: --config and --out, comma-separated list flags, and the
-run's resolved config.json and exact command written atomically (flags override fields via resolve_config).
+"""What every experiment's command line shares: --config FILE and --out DIR, a flag for every field of the
+experiment's config dataclass (help from the field's docstring; nested fields dotted, `--meta.iterations`),
+and the run's resolved config.json and exact command written atomically.
 
 Usage in an experiment's `main()`:
-    parser = experiment_parser(__doc__, Path("results/NAME"))
-    parser.add_argument("--seeds", type=int_list, ...)
-    args = parser.parse_args()
-    config = resolve_config(NameConfig, args.config, {"seeds": args.seeds, ...})
+    parser = experiment_parser(__doc__, Path("results/NAME"), NameConfig)
+    args, config = parse_config(parser, NameConfig)  # file, then flags; validated
     command = start_run(args.out, config)  # writes args.out/config.json; the command goes into the results
 """
 
@@ -14,12 +13,45 @@ from __future__ import annotations
 import argparse
 import dataclasses
 import json
+import math
 import shlex
 import sys
+import types
+import typing
 from pathlib import Path
-from typing import Any
+from typing import Any, Literal, Protocol, TypeVar
 
 from ari_twin.base.atomic import atomic_output
+from ari_twin.learning.experiments.configs import field_docs, resolve_config
+
+
+class ExperimentConfig(Protocol):
+    """A frozen dataclass of an experiment's settings that can check itself."""
+
+    def validate(self) -> None:
+        """Raise ValueError naming the first bad field."""
+
+
+C = TypeVar("C", bound=ExperimentConfig)
+
+
+def finite_float(text: str) -> float:
+    """argparse type for a finite number (nan and inf give a one-line argparse error)."""
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number, got '{text}'") from None
+    if not math.isfinite(value):
+        raise argparse.ArgumentTypeError(f"expected a finite number, got '{text}'")
+    return value
+
+
+def boolean(text: str) -> bool:
+    """argparse type for true/false (also yes/no, 1/0)."""
+    words = {"true": True, "yes": True, "1": True, "false": False, "no": False, "0": False}
+    if text.lower() not in words:
+        raise argparse.ArgumentTypeError(f"expected true or false, got '{text}'")
+    return words[text.lower()]
 
 
 def int_list(text: str) -> tuple[int, ...]:
@@ -35,12 +67,65 @@ def str_list(text: str) -> tuple[str, ...]:
     return tuple(s.strip() for s in text.split(",") if s.strip())
 
 
-def experiment_parser(doc: str | None, default_out: Path) -> argparse.ArgumentParser:
-    """A parser described by the module docstring's first line, with --config FILE and --out DIR."""
+def _flag_kind(kind: Any) -> dict[str, Any]:
+    """add_argument's type/choices/metavar for a field annotation."""
+    origin, arguments = typing.get_origin(kind), typing.get_args(kind)
+    if origin in (typing.Union, types.UnionType):  # X | None: the flag gives an X
+        return _flag_kind(next(a for a in arguments if a is not type(None)))
+    if origin is Literal:
+        return {"type": str, "choices": arguments}
+    if origin is tuple:
+        return (
+            {"type": int_list, "metavar": "N,N,..."}
+            if arguments[0] is int
+            else {"type": str_list, "metavar": "A,B,..."}
+        )
+    parsers: dict[Any, Any] = {bool: boolean, int: int, float: finite_float, str: str}
+    return {"type": parsers[kind], "metavar": {bool: "BOOL", int: "N", float: "X", str: "TEXT"}[kind]}
+
+
+def config_flags(cls: type, prefix: str = "") -> list[tuple[str, dict[str, Any]]]:
+    """(dest, add_argument keywords) for every leaf field of dataclass `cls`; nested fields get dotted dests."""
+    hints = typing.get_type_hints(cls)
+    docs = field_docs(cls)
+    defaults = cls()
+    flags: list[tuple[str, dict[str, Any]]] = []
+    for f in dataclasses.fields(cls):  # type: ignore[arg-type]
+        dest = prefix + f.name
+        if dataclasses.is_dataclass(hints[f.name]):
+            flags += config_flags(hints[f.name], dest + ".")  # type: ignore[arg-type]
+            continue
+        default = getattr(defaults, f.name)
+        shown = ",".join(map(str, default)) if isinstance(default, tuple) else default
+        help_text = f"{docs.get(f.name, '')} (default: {shown})".replace("%", "%%")
+        flags.append((dest, {"dest": dest, "default": None, "help": help_text, **_flag_kind(hints[f.name])}))
+    return flags
+
+
+def experiment_parser(doc: str | None, default_out: Path, config_cls: type) -> argparse.ArgumentParser:
+    """A parser described by the module docstring's first line: --config FILE, --out DIR, and one flag per
+    field of `config_cls` (`--steps-per-task`, `--agent.epsilon`, ...) that overrides the file's value."""
     parser = argparse.ArgumentParser(description=(doc or "").split("\n")[0])
     parser.add_argument("--config", type=Path, default=None, help="JSON config file, e.g. a run's config.json")
     parser.add_argument("--out", type=Path, default=default_out, help=f"results folder (default: {default_out})")
+    fields = parser.add_argument_group(f"{config_cls.__name__} fields (defaults when no --config is given)")
+    for dest, keywords in config_flags(config_cls):
+        fields.add_argument("--" + dest.replace("_", "-"), **keywords)
     return parser
+
+
+def parse_config(parser: argparse.ArgumentParser, cls: type[C], argv: list[str] | None = None) -> tuple[Any, C]:
+    """Parsed arguments and the config: --config's file (or the defaults), the flags given on top, then
+    `validate()`; a bad file or value is a one-line parser error (exit 2)."""
+    args = parser.parse_args(argv)
+    values = vars(args)
+    overrides = {dest: values[dest] for dest, _ in config_flags(cls)}
+    try:
+        config = resolve_config(cls, args.config, overrides)
+        config.validate()
+    except (ValueError, TypeError) as err:
+        parser.error(str(err))
+    return args, config
 
 
 def exact_command() -> str:

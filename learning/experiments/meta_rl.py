@@ -15,6 +15,7 @@ tasks and the mean KL divergence of the posterior to the prior N(0, 1).
 from __future__ import annotations
 
 import dataclasses
+import time
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -24,6 +25,7 @@ import torch
 from tqdm import tqdm
 
 from ari_twin.learning.envs.task_conditioned import TaskConditionedEnv
+from ari_twin.learning.experiments.tensorboard import log_scalars
 from ari_twin.learning.rl.pearl import PEARL, PEARLConfig
 from ari_twin.learning.rl.replay import ReplayBuffer
 from ari_twin.learning.rl.sac import SAC, SACConfig
@@ -37,23 +39,54 @@ class MetaConfig:
     """The meta-training and meta-test budget."""
 
     iterations: int = 40
+    """Meta-training iterations."""
     gradient_steps: int = 50
+    """Meta-gradient steps per iteration."""
     train_tasks: int = 40
+    """Meta-training tasks."""
     test_tasks: int = 10
+    """Meta-test tasks."""
     tasks_per_iteration: int = 5
+    """Training tasks whose data are collected each iteration."""
     meta_batch: int = 10
+    """Tasks per meta-gradient step."""
     context_size: int = 64
+    """Transitions per context the encoder sees."""
     batch_size: int = 64
-    exploration_steps: int = 200  # meta-test exploration with z from the prior
-    eval_every: int = 10  # iterations between meta-tests
-    replay_capacity: int = 10_000  # transitions per training task
+    """Transitions per task in each meta-gradient step."""
+    exploration_steps: int = 200
+    """Meta-test exploration steps with z from the prior (D6.5: 200)."""
+    eval_every: int = 10
+    """Iterations between meta-tests."""
+    replay_capacity: int = 10_000
+    """Transitions kept per training task."""
     latent: int = 5
+    """d, the size of the task latent z."""
     seeds: tuple[int, ...] = (0, 1)
+    """Training seeds (one agent each)."""
     conditionings: tuple[str, ...] = CONDITIONINGS
+    """Which task conditionings to train: pearl, rbf, matched."""
     sac_200_updates_per_observation: int = 10
+    """SAC-200 baseline: gradient steps per exploration transition."""
     workers: int = 2
-    ray_address: str | None = None  # run the jobs on a Ray cluster ("local" starts one here) instead
+    """Jobs run in parallel processes."""
+    ray_address: str | None = None
+    """Run the jobs on a Ray cluster at this address ('local' starts one here) instead of local processes."""
     pearl: PEARLConfig = field(default_factory=PEARLConfig)
+    """The agent's sizes and weights."""
+
+    def validate(self) -> None:
+        """Raise ValueError on counts below 1, unknown conditionings, more tasks per draw than tasks."""
+        values = {f.name: getattr(self, f.name) for f in dataclasses.fields(self)}
+        low = [name for name, value in values.items() if type(value) is int and value < 1]
+        if low or not self.seeds:
+            raise ValueError(f"must be >= 1: {', '.join(low) or 'the number of seeds'}")
+        unknown = [c for c in self.conditionings if c not in CONDITIONINGS]
+        if unknown:
+            raise ValueError(f"unknown conditioning(s) {unknown}; valid: {', '.join(CONDITIONINGS)}")
+        if self.tasks_per_iteration > self.train_tasks:
+            raise ValueError(f"tasks_per_iteration {self.tasks_per_iteration} > train_tasks {self.train_tasks}")
+        self.pearl.validate()
 
 
 def transition_vector(obs: np.ndarray, action: np.ndarray, reward: float, next_obs: np.ndarray) -> np.ndarray:
@@ -62,8 +95,10 @@ def transition_vector(obs: np.ndarray, action: np.ndarray, reward: float, next_o
 
 
 def _scale(env: TaskConditionedEnv) -> np.ndarray:
+    """The action bound (A,) that maps the agent's [-1, 1] onto the env's Box."""
     space = env.action_space
-    assert isinstance(space, gym.spaces.Box)  # check_spaces ran first
+    if not isinstance(space, gym.spaces.Box):
+        raise TypeError(f"meta-RL needs a Box action space, got {space}")
     return np.asarray(space.high, float)
 
 
@@ -133,7 +168,7 @@ def meta_train(
     shapes = {"obs": (obs_size,), "action": (action_size,), "reward": (), "next_obs": (obs_size,), "done": ()}
     buffers = [ReplayBuffer(config.replay_capacity, shapes) for _ in train_tasks]
     contexts = [ReplayBuffer(400, {"transition": (2 * obs_size + action_size + 1,)}) for _ in train_tasks]
-    curve, env_steps = [], 0
+    curve, env_steps, start = [], 0, time.perf_counter()
     for iteration in tqdm(range(config.iterations), desc=f"{conditioning} seed {seed}", leave=False):
         for task in rng.choice(len(train_tasks), config.tasks_per_iteration, replace=False):
             env.set_task(train_tasks[task])
@@ -147,6 +182,7 @@ def meta_train(
                     contexts[task].add(transition=transition_vector(obs, action, reward, next_obs))
                     env_steps += 1
         ready = [t for t in range(len(train_tasks)) if buffers[t].size >= config.batch_size]
+        losses: list[dict[str, float]] = []
         for _ in range(config.gradient_steps):
             tasks = rng.choice(ready, min(config.meta_batch, len(ready)), replace=False)
             context = torch.as_tensor(
@@ -154,13 +190,15 @@ def meta_train(
             )
             samples = [buffers[t].sample(config.batch_size, rng) for t in tasks]
             batch = {k: torch.as_tensor(np.stack([s[k] for s in samples])) for k in shapes}
-            agent.update(context, batch)
+            losses.append(agent.update(context, batch))
+        training = {k: float(np.mean([step[k] for step in losses])) for k in losses[0]} if losses else {}
+        training.update(alpha=agent.alpha, env_steps_per_s=env_steps / (time.perf_counter() - start))
+        log_scalars(writer, "train", training, env_steps)
         if (iteration + 1) % config.eval_every == 0 or iteration + 1 == config.iterations:
             metrics = meta_test(agent, env, test_tasks, config, np.random.default_rng(seed + 7))
             curve.append((iteration + 1, env_steps, metrics))
-            if writer is not None:
-                for key in ("adapted_return", "prior_return"):
-                    writer.add_scalar(f"meta_test/{key}", metrics[key], env_steps)
+            returns = {key: metrics[key] for key in ("adapted_return", "prior_return")}
+            log_scalars(writer, "meta_test", returns, env_steps)
     return {"curve": curve, "final": curve[-1][2], "agent": agent}
 
 

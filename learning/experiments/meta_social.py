@@ -1,7 +1,7 @@
 """D6.5's meta-RL reward-family experiments on the twin: PEARL (parameter-matched) vs RBF-PEARL vs SAC-200.
 
 Run: `python -m ari_twin.learning.experiments.meta_social [--config results/meta_social/config.json] [--experiments
-gaze-convex,gaze-mlp,nav-convex] [--iterations N --seeds 0,1,2] [--out results/meta_social]`.
+gaze-convex,gaze-mlp,nav-convex] [--meta.iterations N --meta.seeds 0,1,2] [--out results/meta_social]`.
 Experiments (D6.5 section 5.1.3): gaze control with convex and random-MLP reward families (latent d = 3,
 k = 9 RBF units) and social navigation with convex families (d = 5, k = 5); meta-training tasks and
 meta-test tasks are drawn from fixed seeds. Agents train in the fast fidelity; each final agent is
@@ -26,8 +26,7 @@ from ari_twin.base.geometry import wrap_angle
 from ari_twin.learning.envs import ari_env_class, make_ari_env
 from ari_twin.learning.envs.reward_families import sample_tasks
 from ari_twin.learning.experiments import meta_rl
-from ari_twin.learning.experiments.configs import resolve_config
-from ari_twin.learning.experiments.entry import experiment_parser, int_list, start_run, str_list
+from ari_twin.learning.experiments.entry import experiment_parser, parse_config, start_run
 from ari_twin.learning.experiments.meta_rl import MetaConfig
 from ari_twin.learning.experiments.plotting import new_axes, save_figure
 from ari_twin.learning.experiments.runner import run_jobs
@@ -49,6 +48,7 @@ class SocialMetaConfig:
     """Which experiments, how many tasks, the budget (MetaConfig), the baselines and the fidelity check."""
 
     experiments: tuple[str, ...] = tuple(EXPERIMENTS)
+    """Which ARI experiments to run (names of EXPERIMENTS)."""
     meta: MetaConfig = field(
         default_factory=lambda: MetaConfig(
             iterations=50,
@@ -64,8 +64,11 @@ class SocialMetaConfig:
             workers=2,
         )
     )
+    """The meta-training and meta-test budget."""
     sac_200_seeds: tuple[int, ...] = (0,)
+    """Seeds of the SAC-200 baseline."""
     physics_test_tasks: int = 5
+    """Meta-test tasks also run at physics fidelity (<= meta.test_tasks)."""
 
     def validate(self) -> None:
         """Raise ValueError on unknown experiments or task counts that do not fit."""
@@ -74,6 +77,7 @@ class SocialMetaConfig:
             raise ValueError(f"unknown experiment(s) {unknown}; valid: {', '.join(EXPERIMENTS)}")
         if self.physics_test_tasks > self.meta.test_tasks:
             raise ValueError(f"physics_test_tasks {self.physics_test_tasks} > test_tasks {self.meta.test_tasks}")
+        self.meta.validate()
 
 
 def experiment_tasks(name: str, meta: MetaConfig) -> tuple[list, list]:
@@ -185,28 +189,10 @@ def summarise(runs: dict) -> dict:
 
 def main() -> None:
     """Command line: run every (experiment, method, seed) job in parallel processes; write results and plots."""
-    parser = experiment_parser(__doc__, Path("results/meta_social"))
-    parser.add_argument("--experiments", type=str_list, help=f"comma-separated, from {', '.join(EXPERIMENTS)}")
-    parser.add_argument("--iterations", type=int)
-    parser.add_argument("--seeds", type=int_list, help="comma-separated seeds")
-    parser.add_argument("--workers", type=int)
+    parser = experiment_parser(__doc__, Path("results/meta_social"), SocialMetaConfig)
     parser.add_argument("--references-only", action="store_true", help="only the scripted reference returns")
     parser.add_argument("--replot", action="store_true", help="redraw the plots from the results.json files")
-    args = parser.parse_args()
-    config = resolve_config(
-        SocialMetaConfig,
-        args.config,
-        {"experiments": args.experiments},
-    )
-    meta_overrides = {
-        "iterations": args.iterations,
-        "workers": args.workers,
-        "seeds": args.seeds,
-    }
-    config = dataclasses.replace(
-        config, meta=dataclasses.replace(config.meta, **{k: v for k, v in meta_overrides.items() if v is not None})
-    )
-    config.validate()
+    args, config = parse_config(parser, SocialMetaConfig)
     if args.references_only or args.replot:
         for name in config.experiments:
             folder = args.out / name

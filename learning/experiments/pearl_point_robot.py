@@ -21,8 +21,7 @@ from tqdm import tqdm
 from ari_twin.base.atomic import atomic_output
 from ari_twin.learning.envs.point_robot import PointRobotEnv, sample_goal_angles
 from ari_twin.learning.experiments import meta_rl
-from ari_twin.learning.experiments.configs import resolve_config
-from ari_twin.learning.experiments.entry import exact_command, experiment_parser, int_list, start_run
+from ari_twin.learning.experiments.entry import exact_command, experiment_parser, parse_config, start_run
 from ari_twin.learning.experiments.meta_rl import MetaConfig
 from ari_twin.learning.experiments.plotting import new_axes, save_figure
 from ari_twin.learning.experiments.runner import run_jobs
@@ -58,20 +57,9 @@ def _job(args: tuple[MetaConfig, str, int, Path]) -> tuple[str, int, dict]:
 
 def main() -> None:
     """Command line: meta-train every conditioning and seed in parallel processes; write results and a plot."""
-    parser = experiment_parser(__doc__, Path("results/pearl_point_robot"))
-    parser.add_argument("--iterations", type=int)
-    parser.add_argument("--seeds", type=int_list, help="comma-separated seeds")
-    parser.add_argument("--workers", type=int)
-    parser.add_argument("--ray", default=None, metavar="ADDRESS", help='run on a Ray cluster ("local": start one)')
+    parser = experiment_parser(__doc__, Path("results/pearl_point_robot"), MetaConfig)
     parser.add_argument("--sac-200-only", action="store_true", help="run only the SAC-200 baseline")
-    args = parser.parse_args()
-    overrides = {
-        "iterations": args.iterations,
-        "workers": args.workers,
-        "ray_address": args.ray,
-        "seeds": args.seeds,
-    }
-    config = resolve_config(MetaConfig, args.config, overrides)
+    args, config = parse_config(parser, MetaConfig)
     if args.sac_200_only:
         baseline = {"sac_200_return": {s: sac_200(config, s) for s in config.seeds}, "command": exact_command()}
         with atomic_output(args.out / "sac_200.json") as tmp:

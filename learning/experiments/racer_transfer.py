@@ -1,7 +1,7 @@
 """D6.5's racer comparison: QL, SF-QL and SFR-QL over sequential tasks with GPI transfer.
 
 Run: `python -m ari_twin.learning.experiments.racer_transfer [--tasks 8 --steps-per-task 8000 --runs 5
---workers 2 --ray ADDRESS --out DIR]`. Every run draws its own task sequence (the same for all agents
+--workers 2 --ray-address ADDRESS --out DIR]`. Every run draws its own task sequence (the same for all agents
 of that run) from the seed; runs and agents are independent jobs, run in parallel local processes
 (one torch thread each) or on a Ray cluster; the same seeds give the same results either way.
 Writes the resolved config, per-episode returns, a summary with mean +- standard error and Welch's
@@ -11,6 +11,7 @@ t-tests, a plot, and TensorBoard logs.
 from __future__ import annotations
 
 import json
+import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -20,11 +21,10 @@ from tqdm import tqdm
 
 from ari_twin.base.atomic import atomic_output
 from ari_twin.learning.envs.racer import EPISODE_STEPS, RacerEnv, RacerTask
-from ari_twin.learning.experiments.configs import resolve_config
-from ari_twin.learning.experiments.entry import experiment_parser, start_run, str_list
+from ari_twin.learning.experiments.entry import experiment_parser, parse_config, start_run
 from ari_twin.learning.experiments.plotting import new_axes, save_figure
 from ari_twin.learning.experiments.runner import run_jobs
-from ari_twin.learning.experiments.tensorboard import run_writer
+from ari_twin.learning.experiments.tensorboard import log_scalars, run_writer
 from ari_twin.learning.rl.spaces import check_spaces
 from ari_twin.learning.rl.successor import ALGORITHMS, TransferConfig, make_agent
 
@@ -34,13 +34,21 @@ class RacerTransferConfig:
     """The experiment: which agents, how many tasks, steps per task, runs, seed, workers."""
 
     agents: tuple[str, ...] = ALGORITHMS
-    tasks: int = 8  # D6.5: 37
+    """Which agents: QL, SF-QL, SFR-QL."""
+    tasks: int = 8
+    """Tasks in each run's sequence (D6.5: 37)."""
     steps_per_task: int = 8000
-    runs: int = 5  # D6.5: 10
+    """Environment steps per task, a multiple of the episode length."""
+    runs: int = 5
+    """Independent runs per agent (D6.5: 10)."""
     seed: int = 0
+    """Base seed of tasks, agents and episodes."""
     workers: int = 2
-    ray_address: str | None = None  # run the jobs on a Ray cluster ("local" starts one here) instead
+    """Jobs run in parallel processes."""
+    ray_address: str | None = None
+    """Run the jobs on a Ray cluster at this address ('local' starts one here) instead of local processes."""
     agent: TransferConfig = field(default_factory=TransferConfig)
+    """The agents' hyperparameters."""
 
     def validate(self) -> None:
         """Raise ValueError before any training on bad values."""
@@ -72,22 +80,27 @@ def run_agent(config: RacerTransferConfig, algorithm: str, run: int, out: Path |
     env = RacerEnv()
     agent = make_agent(algorithm, 120, 3, 3, config.agent, seed=config.seed * 1000 + run)
     returns = []
-    episode = 0
+    episode, start = 0, time.perf_counter()
     for task in task_sequence(config, run):
         agent.start_task(task)
         for _ in range(config.steps_per_task // EPISODE_STEPS):
             state, _ = env.reset(seed=config.seed * 100_000 + run * 1000 + episode, options={"task": task})
-            total = 0.0
+            total, losses = 0.0, []
             for _ in range(EPISODE_STEPS):
                 action = agent.act(state)
                 next_state, reward, _, _, info = env.step(action)
-                agent.observe(state, action, reward, next_state, info["features"])
+                loss = agent.observe(state, action, reward, next_state, info["features"])
+                losses += [] if loss is None else [loss]
                 state = next_state
                 total += reward
             returns.append(total)
-            if writer is not None:
-                writer.add_scalar("return_per_episode", total, episode * EPISODE_STEPS)
             episode += 1
+            steps = episode * EPISODE_STEPS
+            log_scalars(writer, "evaluation", {"return_per_episode": total}, steps)
+            training = {"env_steps_per_s": steps / (time.perf_counter() - start)}
+            if losses:
+                training["loss"] = float(np.mean(losses))
+            log_scalars(writer, "train", training, steps)
     if writer is not None:
         writer.close()
     return returns
@@ -162,25 +175,8 @@ def run_experiment(config: RacerTransferConfig, out: Path) -> dict:
 
 def main() -> None:
     """Command line: a config file (e.g. a run's saved config.json) and/or flags overriding its fields."""
-    parser = experiment_parser(__doc__, Path("results/racer_transfer"))
-    parser.add_argument("--tasks", type=int)
-    parser.add_argument("--steps-per-task", type=int)
-    parser.add_argument("--runs", type=int)
-    parser.add_argument("--seed", type=int)
-    parser.add_argument("--workers", type=int)
-    parser.add_argument("--agents", type=str_list, help="comma-separated: QL, SF-QL, SFR-QL")
-    parser.add_argument("--ray", default=None, metavar="ADDRESS", help='run on a Ray cluster ("local": start one)')
-    args = parser.parse_args()
-    overrides = {
-        "tasks": args.tasks,
-        "steps_per_task": args.steps_per_task,
-        "runs": args.runs,
-        "seed": args.seed,
-        "workers": args.workers,
-        "ray_address": args.ray,
-        "agents": args.agents,
-    }
-    config = resolve_config(RacerTransferConfig, args.config, overrides)
+    parser = experiment_parser(__doc__, Path("results/racer_transfer"), RacerTransferConfig)
+    args, config = parse_config(parser, RacerTransferConfig)
     summary = run_experiment(config, args.out)
     for name, s in summary["agents"].items():
         print(f"{name:7s} mean return per episode {s['mean_return']:.1f} ± {s['standard_error']:.1f}")

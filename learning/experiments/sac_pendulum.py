@@ -22,11 +22,10 @@ import torch
 from tqdm import tqdm
 
 from ari_twin.base.atomic import atomic_output
-from ari_twin.learning.experiments.configs import resolve_config
-from ari_twin.learning.experiments.entry import experiment_parser, int_list, start_run
+from ari_twin.learning.experiments.entry import experiment_parser, parse_config, start_run
 from ari_twin.learning.experiments.plotting import new_axes, save_figure
 from ari_twin.learning.experiments.runner import run_jobs
-from ari_twin.learning.experiments.tensorboard import run_writer
+from ari_twin.learning.experiments.tensorboard import log_scalars, run_writer
 from ari_twin.learning.rl.replay import ReplayBuffer
 from ari_twin.learning.rl.sac import SAC, SACConfig
 from ari_twin.learning.rl.spaces import check_spaces
@@ -37,11 +36,27 @@ class PendulumConfig:
     """The validation run."""
 
     steps: int = 20_000
+    """Environment steps per seed."""
     seeds: tuple[int, ...] = (0, 1, 2)
+    """Training seeds."""
     random_steps: int = 1000
+    """Uniformly random actions before the first update."""
     eval_every: int = 2000
+    """Environment steps between evaluations."""
     eval_episodes: int = 5
+    """Deterministic episodes per evaluation."""
+    workers: int = 1
+    """Seeds run in parallel processes."""
     sac: SACConfig = dataclasses.field(default_factory=SACConfig)
+    """The agent's hyperparameters."""
+
+    def validate(self) -> None:
+        """Raise ValueError on budgets below 1 or no seeds."""
+        if min(self.steps, self.eval_every, self.eval_episodes, self.workers) < 1 or self.random_steps < 0:
+            raise ValueError("steps, eval_every, eval_episodes and workers must be >= 1, random_steps >= 0")
+        if not self.seeds:
+            raise ValueError("give at least one seed")
+        self.sac.validate()
 
 
 def evaluate(policy, seed: int, episodes: int) -> float:
@@ -69,7 +84,7 @@ def train_ours(config: PendulumConfig, seed: int, out: Path | None = None) -> di
     rng = np.random.default_rng(seed)
     buffer = ReplayBuffer(config.steps, {"obs": (3,), "action": (1,), "reward": (), "next_obs": (3,), "done": ()})
     obs, _ = env.reset(seed=seed)
-    curve, update_time = [], 0.0
+    curve, update_time, losses = [], 0.0, {}
     start = time.perf_counter()
     for step in tqdm(range(1, config.steps + 1), desc=f"SAC seed {seed}", unit="step", leave=False):
         action = rng.uniform(-1, 1, 1) if step <= config.random_steps else agent.act(obs)
@@ -80,13 +95,13 @@ def train_ours(config: PendulumConfig, seed: int, out: Path | None = None) -> di
             obs, _ = env.reset()
         if step > config.random_steps:
             t = time.perf_counter()
-            agent.update(buffer.sample(config.sac.batch_size, rng))
+            losses = agent.update(buffer.sample(config.sac.batch_size, rng))
             update_time += time.perf_counter() - t
         if step % config.eval_every == 0 or step == config.steps:
             curve.append((step, evaluate(lambda o: 2.0 * agent.act(o, deterministic=True), seed, config.eval_episodes)))
-            if writer is not None:
-                writer.add_scalar("evaluation_return", curve[-1][1], step)
-                writer.add_scalar("alpha", agent.alpha, step)
+            log_scalars(writer, "evaluation", {"return": curve[-1][1]}, step)
+            training = {**losses, "alpha": agent.alpha, "env_steps_per_s": step / (time.perf_counter() - start)}
+            log_scalars(writer, "train", training, step)
     if writer is not None:
         writer.close()
     return {
@@ -150,16 +165,12 @@ def _sb3_job(args: tuple[PendulumConfig, int, Path]) -> tuple[int, dict | None]:
 
 def main() -> None:
     """Command line: train both, write results."""
-    parser = experiment_parser(__doc__, Path("results/sac_pendulum"))
-    parser.add_argument("--steps", type=int)
-    parser.add_argument("--seeds", type=int_list, help="comma-separated seeds")
-    parser.add_argument("--workers", type=int, default=1, help="seeds in parallel processes")
-    args = parser.parse_args()
-    config = resolve_config(PendulumConfig, args.config, {"steps": args.steps, "seeds": args.seeds})
+    parser = experiment_parser(__doc__, Path("results/sac_pendulum"), PendulumConfig)
+    args, config = parse_config(parser, PendulumConfig)
     command = start_run(args.out, config)
     jobs = [(config, s, args.out) for s in config.seeds]
-    results = {"ours": dict(run_jobs(_ours_job, jobs, args.workers))}
-    sb3 = dict(run_jobs(_sb3_job, jobs, args.workers))
+    results = {"ours": dict(run_jobs(_ours_job, jobs, config.workers))}
+    sb3 = dict(run_jobs(_sb3_job, jobs, config.workers))
     if all(v is not None for v in sb3.values()):
         results["sb3"] = sb3
     summary: dict[str, Any] = {

@@ -23,7 +23,7 @@ import torch
 from torch import nn
 
 from ari_twin.learning.rl.checkpoint import CheckpointError, read_checkpoint, restore_modules, save_checkpoint
-from ari_twin.learning.rl.networks import mlp
+from ari_twin.learning.rl.networks import built_with, mlp
 from ari_twin.learning.rl.sac import SoftActorCritic, soft_update
 
 Conditioning = Literal["pearl", "rbf", "matched"]
@@ -34,16 +34,27 @@ class PEARLConfig:
     """Sizes and weights (D6.5 / PEARL defaults where they exist)."""
 
     latent: int = 5
+    """d, the size of the task latent z."""
     conditioning: Conditioning = "pearl"
-    rbf_units: int = 9  # k
+    """How z reaches actor and critic: pearl (z itself), rbf (RBF layer), matched (linear + ReLU, k d outputs)."""
+    rbf_units: int = 9
+    """k, RBF units (or matched-layer outputs) per latent dimension."""
     rbf_trainable: bool = True
+    """Whether the RBF centres and scales learn."""
     encoder_hidden: tuple[int, ...] = (200, 200, 200)
+    """Hidden layer widths of the context encoder."""
     hidden: tuple[int, ...] = (300, 300, 300)
-    kl_weight: float = 0.1  # beta
+    """Hidden layer widths of actor and each critic."""
+    kl_weight: float = 0.1
+    """beta, the weight of KL(q(z | c) || N(0, I)) in the critic loss."""
     learning_rate: float = 3e-4
+    """Adam step size of every network."""
     discount: float = 0.99
+    """gamma, in [0, 1)."""
     polyak: float = 0.005
+    """tau: the target critic's step toward the critic per update."""
     reward_scale: float = 5.0
+    """Rewards are multiplied by this before the critic sees them."""
 
     def validate(self) -> None:
         """Raise ValueError before any training on bad values."""
@@ -70,13 +81,13 @@ class RBFLayer(nn.Module):
         return torch.exp(-self.log_scale.exp() * (z[..., None] - self.centres) ** 2).flatten(-2)
 
 
-def task_conditioning(config: PEARLConfig) -> tuple[nn.Module, int]:
-    """The module between z and the actor/critic, and its output size."""
+def task_conditioning(config: PEARLConfig, generator: torch.Generator) -> tuple[nn.Module, int]:
+    """The module between z and the actor/critic (initial weights from `generator`), and its output size."""
     d, k = config.latent, config.rbf_units
     if config.conditioning == "rbf":
         return RBFLayer(d, k, config.rbf_trainable), d * k
     if config.conditioning == "matched":
-        return nn.Sequential(nn.Linear(d, d * k), nn.ReLU()), d * k
+        return built_with(generator, lambda: nn.Sequential(nn.Linear(d, d * k), nn.ReLU())), d * k
     return nn.Identity(), d
 
 
@@ -103,10 +114,12 @@ class PEARL(SoftActorCritic):
     def __init__(self, observations: int, actions: int, config: PEARLConfig | None = None, seed: int = 0) -> None:
         self.config = config or PEARLConfig()
         self.config.validate()
-        torch.manual_seed(seed)
+        self.generator = torch.Generator().manual_seed(seed)
         c = self.config
-        self.encoder = ContextEncoder(2 * observations + actions + 1, c.latent, c.encoder_hidden)
-        self.conditioning, conditioned = task_conditioning(c)
+        self.encoder = built_with(
+            self.generator, lambda: ContextEncoder(2 * observations + actions + 1, c.latent, c.encoder_hidden)
+        )
+        self.conditioning, conditioned = task_conditioning(c, self.generator)
         self._build_actor_critic(observations + conditioned, actions, c.hidden, 1.0, -float(actions))
         critic_parameters = [*self.critic.parameters(), *self.encoder.parameters(), *self.conditioning.parameters()]
         self.critic_optimizer = torch.optim.Adam(critic_parameters, lr=c.learning_rate)
@@ -131,14 +144,14 @@ class PEARL(SoftActorCritic):
         with torch.no_grad():
             features = self.conditioning(torch.as_tensor(z, dtype=torch.float32)[None])
             x = torch.cat([torch.as_tensor(obs, dtype=torch.float32)[None], features], dim=-1)
-            action, _ = self.actor(x, deterministic)
+            action, _ = self.actor(x, deterministic, self.generator)
         return action[0].numpy()
 
     def update(self, context: torch.Tensor, batch: dict[str, torch.Tensor]) -> dict[str, float]:
         """One meta-gradient step. context (M, T, C) per task; batch fields (M, B, ...) of the same tasks."""
         c = self.config
         mean, variance = self.encoder(context)  # (M, d)
-        z = mean + variance.sqrt() * torch.randn_like(mean)
+        z = mean + variance.sqrt() * torch.randn(mean.shape, generator=self.generator)
         kl = 0.5 * (variance + mean**2 - 1.0 - variance.log()).sum(dim=-1).mean()
         m, b = batch["obs"].shape[:2]
         task = self.conditioning(z)[:, None, :].expand(m, b, -1).reshape(m * b, -1)
@@ -150,7 +163,7 @@ class PEARL(SoftActorCritic):
         alpha = self.log_alpha.exp().detach()
         with torch.no_grad():
             target_task = task.detach()
-            next_action, next_log_prob = self.actor(torch.cat([next_obs, target_task], -1))
+            next_action, next_log_prob = self.actor(torch.cat([next_obs, target_task], -1), generator=self.generator)
             q_next = torch.minimum(*self.critic_target(torch.cat([next_obs, target_task], -1), next_action))
             target = reward + c.discount * (1 - done) * (q_next - alpha * next_log_prob)
         q1, q2 = self.critic(torch.cat([obs, task], -1), action)

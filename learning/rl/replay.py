@@ -51,3 +51,19 @@ class ReplayBuffer:
         self.size, self._next = int(state["size"]), int(state["next"])
         for k, v in state["arrays"].items():
             self.arrays[k][: self.size] = v
+
+
+def random_transitions(
+    rng: np.random.Generator, observations: int, actions: int, size: int, tasks: int | None = None
+) -> dict[str, np.ndarray]:
+    """Synthetic transitions (for tests and benchmarks), float32: obs and next_obs ~ N(0, 1), actions ~
+    U(-1, 1), rewards ~ N(0, 1), none done. Shapes (size, ...), or (tasks, size, ...) when tasks is given."""
+    lead = (size,) if tasks is None else (tasks, size)
+    batch = {
+        "obs": rng.normal(size=(*lead, observations)),
+        "action": rng.uniform(-1.0, 1.0, (*lead, actions)),
+        "reward": rng.normal(size=lead),
+        "next_obs": rng.normal(size=(*lead, observations)),
+        "done": np.zeros(lead),
+    }
+    return {k: v.astype(np.float32) for k, v in batch.items()}

@@ -18,7 +18,7 @@ import torch
 from torch import nn
 
 from ari_twin.learning.rl.checkpoint import CheckpointError, load_checkpoint, restore_modules, save_checkpoint
-from ari_twin.learning.rl.networks import mlp
+from ari_twin.learning.rl.networks import built_with, mlp
 
 LOG_STD_RANGE = (-20.0, 2.0)
 
@@ -30,12 +30,19 @@ class SACConfig:
     """Hyperparameters (defaults from Haarnoja et al. 2018)."""
 
     hidden: tuple[int, ...] = (256, 256)
+    """Hidden layer widths of actor and each critic."""
     learning_rate: float = 3e-4
+    """Adam step size of actor, critics and temperature."""
     discount: float = 0.99
-    polyak: float = 0.005  # tau
+    """gamma, in [0, 1)."""
+    polyak: float = 0.005
+    """tau: the target critic's step toward the critic per update, in (0, 1]."""
     batch_size: int = 256
+    """Transitions per update."""
     initial_alpha: float = 1.0
-    target_entropy: float | None = None  # default: -action dimension
+    """The entropy temperature at the start (> 0)."""
+    target_entropy: float | None = None
+    """The entropy the temperature steers toward, nats; None: minus the action dimension."""
 
     def validate(self) -> None:
         """Raise ValueError on out-of-range values."""
@@ -55,11 +62,13 @@ class SquashedGaussianActor(nn.Module):
         )
         self.head = nn.Linear(hidden[-1], 2 * actions)
 
-    def forward(self, obs: torch.Tensor, deterministic: bool = False) -> tuple[torch.Tensor, torch.Tensor]:
-        """(action (B, d), log pi (B,))."""
+    def forward(
+        self, obs: torch.Tensor, deterministic: bool = False, generator: torch.Generator | None = None
+    ) -> tuple[torch.Tensor, torch.Tensor]:
+        """(action (B, d), log pi (B,)); the Gaussian noise is drawn from `generator` (global RNG if None)."""
         mean, log_std = self.head(torch.relu(self.body(obs))).chunk(2, dim=-1)
         std = log_std.clamp(*LOG_STD_RANGE).exp()
-        u = mean if deterministic else mean + std * torch.randn_like(mean)
+        u = mean if deterministic else mean + std * torch.randn(mean.shape, generator=generator)
         log_prob = torch.distributions.Normal(mean, std).log_prob(u).sum(-1)
         # tanh change of variables, in the numerically stable form log(1 - tanh(u)^2) = 2 (log 2 - u - softplus(-2u))
         log_prob = log_prob - (2 * (np.log(2.0) - u - nn.functional.softplus(-2 * u))).sum(-1)
@@ -90,8 +99,12 @@ class SoftActorCritic(ABC):
     the entropy temperature and its step, and atomic checkpoints of every module and optimiser.
 
     Subclasses build their networks with `_build_actor_critic`, create `actor_optimizer`,
-    `critic_optimizer` and `alpha_optimizer`, and name themselves in `_identity`.
+    `critic_optimizer` and `alpha_optimizer`, and name themselves in `_identity`. Every random draw
+    (initial weights, policy noise) comes from `self.generator`, seeded by the agent's seed; checkpoints
+    keep its state, so a resumed run continues the same stream.
     """
+
+    generator: torch.Generator
 
     actor_optimizer: torch.optim.Optimizer
     critic_optimizer: torch.optim.Optimizer
@@ -101,9 +114,9 @@ class SoftActorCritic(ABC):
         self, inputs: int, actions: int, hidden: tuple[int, ...], initial_alpha: float, target_entropy: float
     ) -> None:
         """Actor and critics on inputs (S,) -> actions (A,), the target a frozen copy; log alpha; no updates yet."""
-        self.actor = SquashedGaussianActor(inputs, actions, hidden)
-        self.critic = TwinCritic(inputs, actions, hidden)
-        self.critic_target = TwinCritic(inputs, actions, hidden)
+        self.actor = built_with(self.generator, lambda: SquashedGaussianActor(inputs, actions, hidden))
+        self.critic = built_with(self.generator, lambda: TwinCritic(inputs, actions, hidden))
+        self.critic_target = built_with(self.generator, lambda: TwinCritic(inputs, actions, hidden))
         self.critic_target.load_state_dict(self.critic.state_dict())
         self.critic_target.requires_grad_(False)
         self.log_alpha = torch.tensor(np.log(initial_alpha), dtype=torch.float32, requires_grad=True)
@@ -119,7 +132,7 @@ class SoftActorCritic(ABC):
         """SAC's actor and temperature steps on actor inputs (B, S); the critic is frozen meanwhile, so no
         weight gradients are computed for it. Returns the actor loss."""
         alpha = self.log_alpha.exp().detach()
-        new_action, log_prob = self.actor(actor_input)
+        new_action, log_prob = self.actor(actor_input, generator=self.generator)
         self.critic.requires_grad_(False)
         actor_loss = (alpha * log_prob - torch.minimum(*self.critic(actor_input, new_action))).mean()
         self.critic.requires_grad_(True)
@@ -148,9 +161,9 @@ class SoftActorCritic(ABC):
         """The checkpoint's kind and shape (checked on load)."""
 
     def save(self, path: Path | str) -> Path:
-        """Checkpoint every module, optimiser, log alpha and the update count, atomically."""
+        """Checkpoint every module, optimiser, log alpha, the update count and the RNG state, atomically."""
         state = {name: m.state_dict() for name, m in self._modules().items()}
-        state.update(log_alpha=self.log_alpha.detach().clone(), updates=self.updates)
+        state.update(log_alpha=self.log_alpha.detach().clone(), updates=self.updates, rng=self.generator.get_state())
         return save_checkpoint(path, *self._identity(), state)
 
     def load(self, path: Path | str) -> None:
@@ -160,6 +173,7 @@ class SoftActorCritic(ABC):
         with torch.no_grad():
             self.log_alpha.copy_(state["log_alpha"])
         self.updates = int(state["updates"])
+        self.generator.set_state(state["rng"])
 
 
 class SAC(SoftActorCritic):
@@ -168,7 +182,7 @@ class SAC(SoftActorCritic):
     def __init__(self, observations: int, actions: int, config: SACConfig | None = None, seed: int = 0) -> None:
         self.config = config or SACConfig()
         self.config.validate()
-        torch.manual_seed(seed)
+        self.generator = torch.Generator().manual_seed(seed)
         c = self.config
         target_entropy = -float(actions) if c.target_entropy is None else c.target_entropy
         self._build_actor_critic(observations, actions, c.hidden, c.initial_alpha, target_entropy)
@@ -183,7 +197,7 @@ class SAC(SoftActorCritic):
     def act(self, obs: np.ndarray, deterministic: bool = False) -> np.ndarray:
         """An action (d,) in [-1, 1] for one observation."""
         with torch.no_grad():
-            action, _ = self.actor(torch.as_tensor(obs, dtype=torch.float32)[None], deterministic)
+            action, _ = self.actor(torch.as_tensor(obs, dtype=torch.float32)[None], deterministic, self.generator)
         return action[0].numpy()
 
     def update(self, batch: dict[str, np.ndarray]) -> dict[str, float]:
@@ -194,7 +208,7 @@ class SAC(SoftActorCritic):
         c = self.config
         alpha = self.log_alpha.exp().detach()
         with torch.no_grad():
-            next_action, next_log_prob = self.actor(next_obs)
+            next_action, next_log_prob = self.actor(next_obs, generator=self.generator)
             target_q = torch.minimum(*self.critic_target(next_obs, next_action)) - alpha * next_log_prob
             target = reward + c.discount * (1.0 - done) * target_q
         q1, q2 = self.critic(obs, action)

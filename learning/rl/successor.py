@@ -26,7 +26,7 @@ import torch
 from torch import nn
 
 from ari_twin.learning.rl.checkpoint import CheckpointError, load_checkpoint, restore_modules, save_checkpoint
-from ari_twin.learning.rl.networks import PerActionMLP, mlp
+from ari_twin.learning.rl.networks import PerActionMLP, built_with, mlp
 from ari_twin.learning.rl.replay import ReplayBuffer
 
 Algorithm = Literal["QL", "SF-QL", "SFR-QL"]
@@ -54,15 +54,25 @@ class TransferConfig:
     """Hyperparameters shared by the three agents (D6.5 fixes the network size; the rest is ours)."""
 
     hidden: tuple[int, ...] = (20, 20)
+    """Hidden layer widths of each network (D6.5: 20, 20)."""
     learning_rate: float = 1e-3
+    """Adam step size."""
     discount: float = 0.95
-    epsilon: float = 0.15  # epsilon-greedy exploration
+    """gamma, in [0, 1)."""
+    epsilon: float = 0.15
+    """Probability of a uniformly random action (epsilon-greedy exploration)."""
     batch_size: int = 32
+    """Transitions per update."""
     buffer_size: int = 10_000
-    warmup_steps: int = 100  # transitions before the first update
+    """Replay capacity, transitions (emptied at each new task)."""
+    warmup_steps: int = 100
+    """Transitions stored before the first update."""
     target_update_steps: int = 200
-    bins: int = 11  # U, SFR-QL's bins per feature dimension
-    least_squares_samples: int = 2000  # feature samples for SF-QL's reward weights
+    """Steps between copies of the network into its target."""
+    bins: int = 11
+    """U, SFR-QL's bins per feature dimension (>= 2)."""
+    least_squares_samples: int = 2000
+    """Feature samples drawn to fit SF-QL's reward weights by least squares."""
 
     def validate(self) -> None:
         """Raise ValueError on sizes or rates out of range."""
@@ -90,7 +100,7 @@ class TransferAgent:
         config.validate()
         self.config, self.actions, self.features = config, actions, features
         self.rng = np.random.default_rng(seed)
-        torch.manual_seed(seed)
+        self.torch_rng = torch.Generator().manual_seed(seed)  # initial weights
         self.state_size = state_size
         self.networks: list[nn.Module] = []  # one per task so far (QL keeps only the current one)
         self.buffer = ReplayBuffer(
@@ -140,18 +150,21 @@ class TransferAgent:
 
     def observe(
         self, state: np.ndarray, action: int, reward: float, next_state: np.ndarray, features: np.ndarray
-    ) -> None:
-        """Store a transition and take one gradient step (after the warm-up)."""
+    ) -> float | None:
+        """Store a transition and take one gradient step (after the warm-up); that step's loss, or None."""
         self.buffer.add(s=state, a=action, phi=features, r=reward, s2=next_state)
         self.steps += 1
+        loss_value = None
         if self.buffer.size >= self.config.warmup_steps:
             batch = {k: torch.as_tensor(v) for k, v in self.buffer.sample(self.config.batch_size, self.rng).items()}
             loss = self._loss(batch)
             self.optimizer.zero_grad()
             loss.backward()
             self.optimizer.step()
+            loss_value = loss.item()
         if self.steps % self.config.target_update_steps == 0:
             self.target.load_state_dict(self.networks[-1].state_dict())
+        return loss_value
 
     # --- checkpoints ------------------------------------------------------------------------
     def save(self, path: Path | str) -> Path:
@@ -169,7 +182,7 @@ class TransferAgent:
             },
             "steps": self.steps,
             "numpy_rng": self.rng.bit_generator.state,
-            "torch_rng": torch.get_rng_state(),
+            "torch_rng": self.torch_rng.get_state(),
         }
         return save_checkpoint(path, type(self).__name__, [self.state_size, self.actions, self.features], state)
 
@@ -194,7 +207,7 @@ class TransferAgent:
         )
         self.steps = int(state["steps"])
         self.rng.bit_generator.state = state["numpy_rng"]
-        torch.set_rng_state(state["torch_rng"])
+        self.torch_rng.set_state(state["torch_rng"])
 
 
 class QLAgent(TransferAgent):
@@ -203,7 +216,7 @@ class QLAgent(TransferAgent):
     transfers = False
 
     def _new_network(self) -> nn.Module:
-        return mlp(self.state_size, self.config.hidden, self.actions)
+        return built_with(self.torch_rng, lambda: mlp(self.state_size, self.config.hidden, self.actions))
 
     def _set_reward(self, task: RewardModel) -> None:
         del task  # the reward comes with each transition
@@ -224,7 +237,7 @@ class SFQLAgent(TransferAgent):
     def _new_network(self) -> nn.Module:
         if self.networks:
             return copy.deepcopy(self.networks[-1])
-        return PerActionMLP(self.state_size, self.config.hidden, self.features, self.actions)
+        return PerActionMLP(self.state_size, self.config.hidden, self.features, self.actions, self.torch_rng)
 
     def _set_reward(self, task: RewardModel) -> None:
         phi = self.rng.uniform(0.0, 1.0, (self.config.least_squares_samples, self.features))
@@ -249,7 +262,9 @@ class SFRQLAgent(TransferAgent):
     def _new_network(self) -> nn.Module:
         if self.networks:
             return copy.deepcopy(self.networks[-1])
-        return PerActionMLP(self.state_size, self.config.hidden, self.features * self.config.bins, self.actions)
+        return PerActionMLP(
+            self.state_size, self.config.hidden, self.features * self.config.bins, self.actions, self.torch_rng
+        )
 
     def _set_reward(self, task: RewardModel) -> None:
         centres = np.linspace(0.0, 1.0, self.config.bins)

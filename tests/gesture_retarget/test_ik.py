@@ -24,13 +24,13 @@ def test_direction_jacobian_matches_finite_differences(ik):
     rng = np.random.default_rng(0)
     for _ in range(5):
         q = rng.uniform(ik.lower, ik.upper)
-        _, jacobian = ik._directions(q, with_jacobian=True)
+        _, jacobian = ik._directions_and_jacobian(q)
         numeric = np.zeros_like(jacobian)
         for j in range(len(q)):
             step = np.zeros_like(q)
             step[j] = 1e-6
-            plus, _ = ik._directions(q + step)
-            minus, _ = ik._directions(q - step)
+            plus = ik._directions(q + step)
+            minus = ik._directions(q - step)
             numeric[:, j] = (plus - minus).ravel() / 2e-6
         np.testing.assert_allclose(jacobian, numeric, atol=1e-6)
 
@@ -111,8 +111,8 @@ def test_unreachable_pose_gives_the_closest_reachable_one(ik):
         q = result.q
     assert result.limit_active
     target = ik.targets_in_ari(reach_back)[2]  # left upper arm, in ARI's frame
-    achieved = ik._directions(q)[0][2]
-    home = ik._directions(ik.skeleton.home)[0][2]
+    achieved = ik._directions(q)[2]
+    home = ik._directions(ik.skeleton.home)[2]
     assert achieved @ target > home @ target  # moved toward the target as far as the limits allow
 
 

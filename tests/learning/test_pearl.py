@@ -9,6 +9,7 @@ import torch
 from ari_twin.learning.envs.point_robot import PointRobotEnv
 from ari_twin.learning.experiments.pearl_point_robot import MetaConfig, meta_train
 from ari_twin.learning.rl.pearl import PEARL, ContextEncoder, PEARLConfig, RBFLayer, task_conditioning
+from ari_twin.learning.rl.replay import random_transitions
 
 SMALL = {"encoder_hidden": (16, 16, 16), "hidden": (16, 16, 16)}
 
@@ -40,23 +41,26 @@ def test_rbf_layer_values_and_shape():
 
 @pytest.mark.parametrize(("conditioning", "size"), [("pearl", 5), ("rbf", 45), ("matched", 45)])
 def test_task_conditioning_sizes(conditioning, size):
-    module, out = task_conditioning(PEARLConfig(conditioning=conditioning))
+    module, out = task_conditioning(PEARLConfig(conditioning=conditioning), torch.Generator().manual_seed(0))
     assert out == size and module(torch.zeros(3, 5)).shape == (3, size)
 
 
-def test_update_runs_and_learns_the_encoder():
-    agent = PEARL(2, 2, PEARLConfig(conditioning="rbf", **SMALL), seed=0)
+def _meta_batch(rng: np.random.Generator, tasks: int, size: int) -> tuple[torch.Tensor, dict[str, torch.Tensor]]:
+    """A synthetic context (tasks, 2 size, 7) and batch (tasks, size, ...) for a 2-D observation, 2-D action agent."""
+    context = torch.as_tensor(rng.normal(size=(tasks, 2 * size, 7)).astype(np.float32))
+    return context, {k: torch.as_tensor(v) for k, v in random_transitions(rng, 2, 2, size, tasks).items()}
+
+
+def test_updates_fit_the_critic_and_train_the_encoder():
+    # discount 0: the critic's targets are the (scaled) rewards of the fixed batch, which it must come to fit
+    agent = PEARL(2, 2, PEARLConfig(conditioning="rbf", discount=0.0, learning_rate=3e-3, **SMALL), seed=0)
     before = [p.clone() for p in agent.encoder.parameters()]
-    context = torch.rand(4, 16, 7)
-    batch = {
-        "obs": torch.rand(4, 8, 2),
-        "action": torch.rand(4, 8, 2) * 2 - 1,
-        "reward": torch.rand(4, 8),
-        "next_obs": torch.rand(4, 8, 2),
-        "done": torch.zeros(4, 8),
-    }
-    losses = agent.update(context, batch)
-    assert all(np.isfinite(v) for v in losses.values()) and losses["kl"] >= 0
+    context, batch = _meta_batch(np.random.default_rng(0), 4, 8)
+    first = agent.update(context, batch)
+    for _ in range(300):
+        last = agent.update(context, batch)
+    assert last["critic_loss"] < 0.5 * first["critic_loss"]
+    assert min(first["kl"], last["kl"]) >= 0
     assert any(not torch.equal(a, b) for a, b in zip(before, agent.encoder.parameters()))
 
 
@@ -110,14 +114,7 @@ def test_pearl_checkpoint_round_trip_and_mismatch(tmp_path):
     from ari_twin.learning.rl.checkpoint import CheckpointError
 
     agent = PEARL(2, 2, PEARLConfig(conditioning="rbf", **SMALL), seed=0)
-    context = torch.rand(2, 8, 7)
-    batch = {
-        "obs": torch.rand(2, 4, 2),
-        "action": torch.rand(2, 4, 2),
-        "reward": torch.rand(2, 4),
-        "next_obs": torch.rand(2, 4, 2),
-        "done": torch.zeros(2, 4),
-    }
+    context, batch = _meta_batch(np.random.default_rng(1), 2, 4)
     agent.update(context, batch)
     path = agent.save(tmp_path / "pearl.pt")
     restored = PEARL(2, 2, PEARLConfig(conditioning="rbf", **SMALL), seed=5)

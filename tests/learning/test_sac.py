@@ -6,19 +6,14 @@ import numpy as np
 import pytest
 import torch
 
+from ari_twin.learning.rl.replay import random_transitions
 from ari_twin.learning.rl.sac import SAC, CheckpointError, SACConfig, SquashedGaussianActor
 
 SMALL = SACConfig(hidden=(32, 32), batch_size=16)
 
 
 def _batch(rng: np.random.Generator, n: int = 16) -> dict[str, np.ndarray]:
-    return {
-        "obs": rng.normal(size=(n, 3)).astype(np.float32),
-        "action": rng.uniform(-1, 1, (n, 1)).astype(np.float32),
-        "reward": rng.normal(size=n).astype(np.float32),
-        "next_obs": rng.normal(size=(n, 3)).astype(np.float32),
-        "done": np.zeros(n, np.float32),
-    }
+    return random_transitions(rng, 3, 1, n)
 
 
 def test_squashed_log_prob_is_a_density_on_minus_one_to_one():
@@ -40,14 +35,40 @@ def test_squashed_log_prob_is_a_density_on_minus_one_to_one():
     assert torch.all(action.abs() <= 1)
 
 
-def test_updates_fit_the_critic_and_tune_the_temperature():
+def test_updates_fit_the_critic_on_a_fixed_batch():
     agent = SAC(3, 1, SMALL, seed=0)
     batch = _batch(np.random.default_rng(0))
     first = agent.update(batch)["critic_loss"]
     for _ in range(200):
         last = agent.update(batch)
-    assert last["critic_loss"] < first
-    assert last["alpha"] != pytest.approx(SMALL.initial_alpha)
+    assert last["critic_loss"] < 0.5 * first
+
+
+@pytest.mark.parametrize(("target_entropy", "direction"), [(5.0, +1), (-20.0, -1)])
+def test_temperature_moves_toward_the_target_entropy(target_entropy, direction):
+    # a tanh-squashed action in [-1, 1] has entropy <= log 2: a target of +5 is never met (alpha must grow),
+    # one of -20 is always exceeded (alpha must shrink)
+    config = SACConfig(hidden=(32, 32), batch_size=16, target_entropy=target_entropy)
+    agent = SAC(3, 1, config, seed=0)
+    rng = np.random.default_rng(0)
+    alphas = [agent.update(_batch(rng))["alpha"] for _ in range(50)]
+    assert np.all(direction * np.diff([config.initial_alpha, *alphas]) > 0)
+
+
+def test_the_global_torch_rng_is_neither_read_nor_changed():
+    def run() -> np.ndarray:
+        agent = SAC(3, 1, SMALL, seed=4)
+        rng = np.random.default_rng(0)
+        for _ in range(3):
+            agent.update(_batch(rng))
+        return agent.act(np.ones(3))  # stochastic: draws policy noise
+
+    torch.manual_seed(0)
+    state = torch.get_rng_state()
+    first = run()
+    assert torch.equal(torch.get_rng_state(), state)
+    torch.manual_seed(123)  # another global state: the same run
+    np.testing.assert_array_equal(run(), first)
 
 
 def test_same_seed_same_learning():
@@ -65,22 +86,18 @@ def test_checkpoint_resume_continues_exactly(tmp_path):
     rng = np.random.default_rng(2)
     batches = [_batch(rng) for _ in range(6)]
     straight = SAC(3, 1, SMALL, seed=3)
-    torch.manual_seed(11)
     for b in batches:
         straight.update(b)
     resumed = SAC(3, 1, SMALL, seed=3)
-    torch.manual_seed(11)
     for b in batches[:3]:
         resumed.update(b)
-    path = resumed.save(tmp_path / "sac.pt")
-    rng_state = torch.get_rng_state()
     fresh = SAC(3, 1, SMALL, seed=99)
-    fresh.load(path)
-    torch.set_rng_state(rng_state)
+    fresh.load(resumed.save(tmp_path / "sac.pt"))
     for b in batches[3:]:
         fresh.update(b)
     obs = np.ones(3, np.float32)
-    np.testing.assert_allclose(fresh.act(obs, deterministic=True), straight.act(obs, deterministic=True), atol=1e-6)
+    np.testing.assert_array_equal(fresh.act(obs, deterministic=True), straight.act(obs, deterministic=True))
+    np.testing.assert_array_equal(fresh.act(obs), straight.act(obs))  # the noise stream continues too
     assert fresh.updates == straight.updates == 6
 
 
@@ -117,3 +134,9 @@ def test_pendulum_experiment_smoke_in_a_subprocess(tmp_path):
     results = json.loads((tmp_path / "results.json").read_text())
     assert len(results["summary"]["ours"]["final_returns"]) == 1
     assert (tmp_path / "curves.png").exists() and (tmp_path / "config.json").exists()
+    from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
+
+    events = EventAccumulator(str(tmp_path / "tensorboard" / "ours_seed0")).Reload()
+    logged = set(events.Tags()["scalars"])
+    expected = {"evaluation/return", "train/critic_loss", "train/actor_loss", "train/alpha", "train/env_steps_per_s"}
+    assert expected <= logged

@@ -61,7 +61,7 @@ def test_gpi_takes_the_best_policy_per_action():
 
 
 def test_per_action_mlp_matches_separate_networks():
-    net = PerActionMLP(4, (3,), 2, actions=3)
+    net = PerActionMLP(4, (3,), 2, actions=3, generator=torch.Generator().manual_seed(0))
     x = torch.rand(6, 4)
     out = net(x)
     for a in range(3):
