@@ -11,6 +11,7 @@ from ari_twin.controllers.head import HeadController
 from ari_twin.controllers.joint_trajectory import JointTrajectory
 from ari_twin.controllers.limits import JointLimits
 from ari_twin.controllers.play_motion import Motion, MotionPlayer
+from ari_twin.controllers.self_collision import SelfCollision
 from ari_twin.controllers.trajectory import JointTrajectoryController
 from ari_twin.models.ari_v1 import ARM_LEFT_JOINTS, ARM_RIGHT_JOINTS, HAND_JOINTS, HEAD_JOINTS
 from ari_twin.sim.simulation import Simulation
@@ -62,7 +63,9 @@ class AriController:
         model, dt = sim.model, sim.control_dt_s
         self.actuators = AriActuators(model, sim.index, dt)
         prefix = sim.index.prefix
-        self.arms = JointTrajectoryController(JointLimits.for_joints(ARM_GROUP, model, prefix), dt)
+        self.self_collision = SelfCollision(model, sim.data, sim.index, ARM_GROUP)
+        arm_limits = JointLimits.for_joints(ARM_GROUP, model, prefix)
+        self.arms = JointTrajectoryController(arm_limits, dt, self.self_collision.clear)
         self.head = HeadController(JointTrajectoryController(JointLimits.for_joints(HEAD_JOINTS, model, prefix), dt))
         self.base = DiffDriveController(dt)
         self.odometry = WheelOdometry()

@@ -88,4 +88,4 @@ if __name__ == "__main__":
     for centre, half in collision_boxes():
         c = " ".join(f"{v:.4f}" for v in centre)
         h = " ".join(f"{v:.4f}" for v in half)
-        print(f'<geom class="collision" type="box" pos="{c}" size="{h}"/>')
+        print(f'<geom class="torso_collision" type="box" pos="{c}" size="{h}"/>')

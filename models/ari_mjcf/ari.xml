@@ -23,9 +23,19 @@
           <geom material="dark_grey"/>
         </default>
       </default>
-      <!-- Collision geoms touch the world, not each other: contype 1 meets the floor's conaffinity 1. -->
+      <!-- Collision geoms touch the world (contype 1 meets the floor's conaffinity 1). Of ARI's own parts,
+           only those the real robot can bring together touch each other, through bit 2: forearms and hands
+           (contype 3) meet the torso and head (conaffinity 2) and each other (hand-hand, hand-forearm,
+           forearm-forearm); shoulders and upper arms, always beside the torso, touch only the world. A hand
+           does not meet its own forearm (excluded below). -->
       <default class="collision">
         <geom group="3" contype="1" conaffinity="0" rgba="0.3 0.6 0.9 0.4"/>
+        <default class="torso_collision">
+          <geom conaffinity="2"/>
+        </default>
+        <default class="limb_collision">
+          <geom contype="3" conaffinity="2"/>
+        </default>
         <!-- The tyre's crown: a 1 cm wide contact band, so that a wheel turning in place does not
              scrub (a full-width cylinder touches at both rims and resists every turn). -->
         <default class="wheel_collision">
@@ -73,9 +83,11 @@
         <position kp="7.896" kv="0.2513" inheritrange="1"/>
       </default>
       <!-- Underactuated fingers: not actuated, coupled 1:1 to the hand joint by equality constraints. -->
+      <!-- Finger limits and couplings stiffer than MuJoCo's default (20 ms): a fast hand then leaves no
+           finger past its range. The finger boxes are collision geoms of the limbs (bit 2, see above). -->
       <default class="finger">
-        <joint armature="0.0001" damping="0.01"/>
-        <geom type="box" material="dark_grey"/>
+        <joint armature="0.0001" damping="0.01" solreflimit="0.004 1" solimplimit="0.99 0.999 0.001"/>
+        <geom type="box" material="dark_grey" contype="3" conaffinity="2"/>
       </default>
     </default>
   </default>
@@ -105,19 +117,19 @@
         <!-- A dark neck collar under the head. -->
         <geom class="visual" type="cylinder" pos="-0.2255 0 1.205" size="0.07 0.015" material="dark_grey"/>
         <!-- Bounding boxes of pairs of body sections (models/shell.py collision_boxes). -->
-        <geom class="collision" type="box" pos="-0.2200 0.0000 -0.0500" size="0.3790 0.2710 0.0500"/>
-        <geom class="collision" type="box" pos="-0.2200 0.0000 0.0500" size="0.3790 0.2710 0.0500"/>
-        <geom class="collision" type="box" pos="-0.2050 0.0000 0.1500" size="0.3540 0.2710 0.0500"/>
-        <geom class="collision" type="box" pos="-0.1385 0.0010 0.2500" size="0.2635 0.1900 0.0500"/>
-        <geom class="collision" type="box" pos="-0.1115 0.0000 0.3500" size="0.2065 0.1640 0.0500"/>
-        <geom class="collision" type="box" pos="-0.1185 0.0000 0.4500" size="0.1785 0.1560 0.0500"/>
-        <geom class="collision" type="box" pos="-0.1490 0.0000 0.5500" size="0.1680 0.1480 0.0500"/>
-        <geom class="collision" type="box" pos="-0.1825 0.0000 0.6500" size="0.1555 0.1470 0.0500"/>
-        <geom class="collision" type="box" pos="-0.2065 0.0000 0.7500" size="0.1315 0.1440 0.0500"/>
-        <geom class="collision" type="box" pos="-0.2135 0.0000 0.8500" size="0.1045 0.1290 0.0500"/>
-        <geom class="collision" type="box" pos="-0.1975 0.0000 0.9500" size="0.1285 0.1400 0.0500"/>
-        <geom class="collision" type="box" pos="-0.2025 0.0000 1.0500" size="0.1335 0.1660 0.0500"/>
-        <geom class="collision" type="box" pos="-0.2190 -0.0065 1.1500" size="0.1170 0.1845 0.0500"/>
+        <geom class="torso_collision" type="box" pos="-0.2200 0.0000 -0.0500" size="0.3790 0.2710 0.0500"/>
+        <geom class="torso_collision" type="box" pos="-0.2200 0.0000 0.0500" size="0.3790 0.2710 0.0500"/>
+        <geom class="torso_collision" type="box" pos="-0.2050 0.0000 0.1500" size="0.3540 0.2710 0.0500"/>
+        <geom class="torso_collision" type="box" pos="-0.1385 0.0010 0.2500" size="0.2635 0.1900 0.0500"/>
+        <geom class="torso_collision" type="box" pos="-0.1115 0.0000 0.3500" size="0.2065 0.1640 0.0500"/>
+        <geom class="torso_collision" type="box" pos="-0.1185 0.0000 0.4500" size="0.1785 0.1560 0.0500"/>
+        <geom class="torso_collision" type="box" pos="-0.1490 0.0000 0.5500" size="0.1680 0.1480 0.0500"/>
+        <geom class="torso_collision" type="box" pos="-0.1825 0.0000 0.6500" size="0.1555 0.1470 0.0500"/>
+        <geom class="torso_collision" type="box" pos="-0.2065 0.0000 0.7500" size="0.1315 0.1440 0.0500"/>
+        <geom class="torso_collision" type="box" pos="-0.2135 0.0000 0.8500" size="0.1045 0.1290 0.0500"/>
+        <geom class="torso_collision" type="box" pos="-0.1975 0.0000 0.9500" size="0.1285 0.1400 0.0500"/>
+        <geom class="torso_collision" type="box" pos="-0.2025 0.0000 1.0500" size="0.1335 0.1660 0.0500"/>
+        <geom class="torso_collision" type="box" pos="-0.2190 -0.0065 1.1500" size="0.1170 0.1845 0.0500"/>
 
         <body name="wheel_left_link" pos="0 0.22 0" euler="1.5707963267948966 0 0">
           <inertial pos="-5.88525464208667e-06 -7.00561297658359e-05 0.00222902971508132" mass="1.65651"
@@ -177,7 +189,7 @@
                   material="eye"/>
             <geom name="eye_right" class="visual" type="ellipsoid" pos="0.124 0.115 -0.033" size="0.006 0.018 0.014"
                   material="eye"/>
-            <geom class="collision" type="ellipsoid" pos="-0.0155 0.098 0" size="0.1345 0.126 0.095"/>
+            <geom class="torso_collision" type="ellipsoid" pos="-0.0155 0.098 0" size="0.1345 0.126 0.095"/>
             <body name="head_front_camera_link" pos="0.0633629998680001 0.181996035631448 0"
                   euler="-1.5707963267948966 0 0">
               <body name="head_front_camera_color_optical_frame" euler="-1.5707963267948966 0 -1.5707963267948966">
@@ -221,7 +233,7 @@
                   <!-- Forearm and palm within the sided mesh extents x -0.101..0.045, y -0.421..0.045. -->
                   <geom class="visual_arm" type="capsule" fromto="0 0 0.01 0 -0.26 0.01" size="0.043"/>
                   <geom class="visual_arm" type="ellipsoid" pos="-0.015 -0.325 0.008" size="0.042 0.05 0.034"/>
-                  <geom class="collision" type="capsule" fromto="0 0 0.01 0 -0.3 0.01" size="0.043"/>
+                  <geom class="limb_collision" type="capsule" fromto="0 0 0.01 0 -0.3 0.01" size="0.043"/>
                   <body name="arm_left_tool_link" pos="0 -0.35231 0.0011086" euler="-1.5708 -0.2618 1.5708">
                     <site name="arm_left_tool"/>
                     <body name="hand_left_fingers_link" euler="3.1416 0 0">
@@ -276,7 +288,7 @@
                   <joint name="arm_right_4_joint" range="-0.08726646259971647 2.356194490192345" class="elbow" axis="0 0 1"/>
                   <geom class="visual_arm" type="capsule" fromto="0 0 0.01 0 0.26 0.01" size="0.043"/>
                   <geom class="visual_arm" type="ellipsoid" pos="-0.015 0.325 0.008" size="0.042 0.05 0.034"/>
-                  <geom class="collision" type="capsule" fromto="0 0 0.01 0 0.3 0.01" size="0.043"/>
+                  <geom class="limb_collision" type="capsule" fromto="0 0 0.01 0 0.3 0.01" size="0.043"/>
                   <body name="arm_right_tool_link" pos="0 0.35231 0.0011086" euler="1.5708 -0.2618 -1.5708">
                     <site name="arm_right_tool"/>
                     <body name="hand_right_fingers_link">
@@ -305,15 +317,20 @@
     </body>
   </worldbody>
 
+  <contact>
+    <exclude body1="arm_left_4_link" body2="hand_left_2_link"/>
+    <exclude body1="arm_right_4_link" body2="hand_right_2_link"/>
+  </contact>
+
   <equality>
     <joint name="hand_left_virtual_1_coupling" joint1="hand_left_virtual_1_joint" joint2="hand_left_fingers_joint"
-           polycoef="0 1 0 0 0"/>
+           polycoef="0 1 0 0 0" solref="0.004 1"/>
     <joint name="hand_left_virtual_2_coupling" joint1="hand_left_virtual_2_joint" joint2="hand_left_fingers_joint"
-           polycoef="0 1 0 0 0"/>
+           polycoef="0 1 0 0 0" solref="0.004 1"/>
     <joint name="hand_right_virtual_1_coupling" joint1="hand_right_virtual_1_joint" joint2="hand_right_fingers_joint"
-           polycoef="0 1 0 0 0"/>
+           polycoef="0 1 0 0 0" solref="0.004 1"/>
     <joint name="hand_right_virtual_2_coupling" joint1="hand_right_virtual_2_joint" joint2="hand_right_fingers_joint"
-           polycoef="0 1 0 0 0"/>
+           polycoef="0 1 0 0 0" solref="0.004 1"/>
   </equality>
 
   <actuator>

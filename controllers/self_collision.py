@@ -1,0 +1,101 @@
+"""ARI's self-collision check: do joint configurations keep the forearms and hands clear of the torso, the
+head and each other?
+
+The pairs are those the model lets collide (ari.xml: collision bit 2; forearm and finger geoms against
+torso, head and the other arm's forearm and fingers). The trajectory controllers plan only motions whose
+sampled configurations pass this check, so targets are kept out of self-collision instead of letting the
+physics resolve it (which pushes joints past their velocity limits and fingers past their range).
+"""
+
+from __future__ import annotations
+
+import itertools
+
+import mujoco
+import numpy as np
+
+from ari_twin.sim.robot import AriIndex
+
+SELF_COLLISION_BIT = 2  # ari.xml: contype 3 (limbs) meets conaffinity 2 (torso, head, limbs)
+CLEARANCE_M = 0.01  # configurations closer than this count as colliding
+
+
+class SelfCollision:
+    """Checks configurations (N, J) of the named joints against the live state of everything else.
+
+    `clear(q)` copies the simulation's current positions into a scratch MjData, sets the named joints
+    (and the finger joints coupled to the hand joints by the model's equality constraints) and measures
+    the distance of every self-collision pair whose bounding spheres come within the clearance.
+    """
+
+    def __init__(
+        self,
+        model: mujoco.MjModel,
+        live: mujoco.MjData,
+        index: AriIndex,
+        joint_names: tuple[str, ...],
+        clearance_m: float = CLEARANCE_M,
+    ) -> None:
+        self.model, self.live = model, live
+        self.scratch = mujoco.MjData(model)
+        self.clearance_m = clearance_m
+        joint_ids = [model.joint(index.prefix + name).id for name in joint_names]
+        self._qpos_adr = model.jnt_qposadr[joint_ids]
+        self._couplings = _joint_couplings(model, joint_ids)
+        robot_bodies = _subtree(model, index.root_body)
+        robot_geoms = [g for g in range(model.ngeom) if model.geom_bodyid[g] in robot_bodies]
+        limbs = [g for g in robot_geoms if model.geom_contype[g] & SELF_COLLISION_BIT]
+        partners = [g for g in robot_geoms if model.geom_conaffinity[g] & SELF_COLLISION_BIT]
+        pairs = {
+            (min(a, b), max(a, b)) for a, b in itertools.product(limbs, partners) if a != b and _may_touch(model, a, b)
+        }
+        self._pairs = np.array(sorted(pairs), dtype=int).reshape(-1, 2)
+        self._reach = model.geom_rbound[self._pairs].sum(axis=1) + clearance_m  # (P,) [m]
+        self.checked = 0  # configurations checked so far
+
+    def clear(self, q: np.ndarray) -> bool:
+        """True if every configuration q (N, J) or (J,) [rad] keeps all self-collision pairs apart."""
+        m, d = self.model, self.scratch
+        d.qpos[:] = self.live.qpos
+        for row in np.atleast_2d(q):
+            self.checked += 1
+            d.qpos[self._qpos_adr] = row
+            for follower, leader, polynomial in self._couplings:
+                d.qpos[follower] = np.polyval(polynomial[::-1], d.qpos[leader])
+            mujoco.mj_kinematics(m, d)
+            centres = d.geom_xpos[self._pairs]  # (P, 2, 3)
+            near = np.linalg.norm(centres[:, 0] - centres[:, 1], axis=1) < self._reach
+            for a, b in self._pairs[near]:
+                if mujoco.mj_geomDistance(m, d, a, b, self.clearance_m, None) < self.clearance_m:
+                    return False
+        return True
+
+
+def _subtree(model: mujoco.MjModel, root: int) -> set[int]:
+    """Ids of `root` and every body below it."""
+    bodies = {root}
+    for body in range(root + 1, model.nbody):
+        if model.body_parentid[body] in bodies:
+            bodies.add(body)
+    return bodies
+
+
+def _may_touch(model: mujoco.MjModel, a: int, b: int) -> bool:
+    """Whether MuJoCo would test geoms a and b for contact: other bodies, not parent and child, not excluded."""
+    body_a, body_b = model.geom_bodyid[a], model.geom_bodyid[b]
+    if body_a == body_b or model.body_parentid[body_a] == body_b or model.body_parentid[body_b] == body_a:
+        return False
+    # MuJoCo's exclude signature: (body1 + 1) << 16 | (body2 + 1)
+    signatures = {((int(x) + 1) << 16) | (int(y) + 1) for x, y in ((body_a, body_b), (body_b, body_a))}
+    return not signatures & {int(s) for s in model.exclude_signature}
+
+
+def _joint_couplings(model: mujoco.MjModel, joint_ids: list[int]) -> list[tuple[int, int, np.ndarray]]:
+    """(follower qpos address, leader qpos address, polynomial coefficients c0..c4) of the model's joint
+    equalities whose leader is one of `joint_ids`: q_follower = c0 + c1 q_leader + ... + c4 q_leader^4."""
+    couplings = []
+    for e in range(model.neq):
+        if model.eq_type[e] == mujoco.mjtEq.mjEQ_JOINT and model.eq_obj2id[e] in joint_ids:
+            follower, leader = model.jnt_qposadr[model.eq_obj1id[e]], model.jnt_qposadr[model.eq_obj2id[e]]
+            couplings.append((int(follower), int(leader), model.eq_data[e, :5].copy()))
+    return couplings
