@@ -17,7 +17,7 @@ import numpy as np
 from ari_twin.sim.robot import AriIndex
 
 SELF_COLLISION_BIT = 2  # ari.xml: contype 3 (limbs) meets conaffinity 2 (torso, head, limbs)
-CLEARANCE_M = 0.01  # configurations closer than this count as colliding
+CLEARANCE_M = 0.02  # configurations closer than this count as colliding (covers tracking error)
 
 
 class SelfCollision:

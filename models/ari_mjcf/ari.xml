@@ -173,12 +173,12 @@
         </body>
 
         <!-- Head: pan (head_1_joint) then tilt (head_2_joint). head_2_link is y up, x forward. -->
-        <body name="head_1_link" pos="-0.2255 0 1.1915">
+        <body name="head_1_link" gravcomp="1" pos="-0.2255 0 1.1915">
           <inertial pos="0.011917 0.00089501 0.08" mass="0.35824"
                     fullinertia="0.00038949 0.0002826 0.00038119 -2.99e-07 -1.0058e-05 -1.3354e-09"/>
           <joint name="head_1_joint" range="-1.3089969389957472 1.3089969389957472" class="head_pan" axis="0 0 1"/>
           <geom class="visual" type="cylinder" pos="0.0175 0 0.1" size="0.058 0.045" material="dark_grey"/>
-          <body name="head_2_link" pos="0.0425000000000001 0 0.093" euler="1.5707963267948966 0 0">
+          <body name="head_2_link" gravcomp="1" pos="0.0425000000000001 0 0.093" euler="1.5707963267948966 0 0">
             <inertial pos="-0.00696564558843529 0.101996367574138 -0.0008447177604265" mass="0.87177"
                       fullinertia="0.00348124070979026 0.0023941695403699 0.00298511989538667 -0.000574703524917147 3.53158443864736e-08 2.1916879659837e-07"/>
             <joint name="head_2_joint" range="-0.2617993877991494 0.4363323129985824" class="head_tilt"/>
@@ -190,9 +190,9 @@
             <geom name="eye_right" class="visual" type="ellipsoid" pos="0.124 0.115 -0.033" size="0.006 0.018 0.014"
                   material="eye"/>
             <geom class="torso_collision" type="ellipsoid" pos="-0.0155 0.098 0" size="0.1345 0.126 0.095"/>
-            <body name="head_front_camera_link" pos="0.0633629998680001 0.181996035631448 0"
+            <body name="head_front_camera_link" gravcomp="1" pos="0.0633629998680001 0.181996035631448 0"
                   euler="-1.5707963267948966 0 0">
-              <body name="head_front_camera_color_optical_frame" euler="-1.5707963267948966 0 -1.5707963267948966">
+              <body name="head_front_camera_color_optical_frame" gravcomp="1" euler="-1.5707963267948966 0 -1.5707963267948966">
                 <site name="head_front_camera"/>
                 <!-- MuJoCo cameras look along -z with y up: the optical frame turned half a turn about x.
                      fovy = 2 atan(tan(80 deg / 2) * 960 / 1280). -->
@@ -204,29 +204,29 @@
         </body>
 
         <!-- Left arm -->
-        <body name="arm_left_base_link" pos="-0.219 0.097624 1.1111" euler="1.8325957145940461 0 -3.141592653589793">
+        <body name="arm_left_base_link" gravcomp="1" pos="-0.219 0.097624 1.1111" euler="1.8325957145940461 0 -3.141592653589793">
           <inertial pos="0.010252 -2.0895e-06 -0.010085" mass="0.41717"
                     fullinertia="0.00020772 0.00033949 0.00046362 6.9296e-09 3.5124e-08 -5.2354e-09"/>
           <geom class="visual_arm" type="cylinder" pos="0.005 0 -0.01" size="0.05 0.012"/>
-          <body name="arm_left_1_link">
+          <body name="arm_left_1_link" gravcomp="1">
             <inertial pos="-0.012773 -0.00044 0.083205" mass="0.730377"
                       fullinertia="0.000883728615044291 0.000710081638353236 0.000572003714116628 3.94329374493785e-06 9.80047375813158e-05 -3.01812335432792e-06"/>
             <joint name="arm_left_1_joint" range="-2.0943951023931953 2.0943951023931953" class="shoulder" axis="0 0 -1"/>
             <geom class="visual_arm" type="capsule" fromto="-0.008 0 0.045 -0.008 0 0.115" size="0.047"/>
             <geom class="collision" type="capsule" fromto="-0.008 0 0.045 -0.008 0 0.115" size="0.047"/>
-            <body name="arm_left_2_link" pos="-0.001 0 0.1145" euler="1.5708 -1.309 1.5708">
+            <body name="arm_left_2_link" gravcomp="1" pos="-0.001 0 0.1145" euler="1.5708 -1.309 1.5708">
               <inertial pos="0.0037554 0.0474088 0.01356828" mass="0.589191"
                         fullinertia="0.0006238 0.000514 0.0007757 -6.0701879e-06 9.3542493e-06 9.8910641e-05"/>
               <joint name="arm_left_2_joint" range="-0.08726646259971647 2.705260340591211" class="shoulder" axis="0 0 -1"/>
               <geom class="visual_arm" type="capsule" fromto="0.0025 0 0.0055 0.0025 0.075 0.0055" size="0.048"/>
               <geom class="collision" type="capsule" fromto="0.0025 0 0.0055 0.0025 0.075 0.0055" size="0.048"/>
-              <body name="arm_left_3_link" pos="0.005 0.10157 0.001" euler="-1.5707963267948966 -0.7853981633974483 0">
+              <body name="arm_left_3_link" gravcomp="1" pos="0.005 0.10157 0.001" euler="-1.5707963267948966 -0.7853981633974483 0">
                 <inertial pos="-0.0054056 -0.0083079 0.06942" mass="0.465033"
                           fullinertia="0.0004078 0.0004135 0.0003238 5.2043217e-05 3.12599823e-05 2.6803484e-05"/>
                 <joint name="arm_left_3_joint" range="-2.0943951023931953 2.0943951023931953" class="upper_arm" axis="0 0 -1"/>
                 <geom class="visual_arm" type="capsule" fromto="-0.0075 -0.0075 0.05 -0.0075 -0.0075 0.095" size="0.05"/>
                 <geom class="collision" type="capsule" fromto="-0.0075 -0.0075 0.05 -0.0075 -0.0075 0.095" size="0.05"/>
-                <body name="arm_left_4_link" pos="-0.0042426 -0.0042426 0.1001" euler="-1.5707963267948966 0 -0.7853981633974483">
+                <body name="arm_left_4_link" gravcomp="1" pos="-0.0042426 -0.0042426 0.1001" euler="-1.5707963267948966 0 -0.7853981633974483">
                   <inertial pos="0.0005502 -0.1185841 0.0184109" mass="0.595818"
                             fullinertia="0.00406585545706706 0.000334720111921714 0.00422931703883722 -0.000203216283995562 -8.35772941748004e-06 -0.00015724504214636"/>
                   <joint name="arm_left_4_joint" range="-0.08726646259971647 2.356194490192345" class="elbow" axis="0 0 -1"/>
@@ -234,19 +234,19 @@
                   <geom class="visual_arm" type="capsule" fromto="0 0 0.01 0 -0.26 0.01" size="0.043"/>
                   <geom class="visual_arm" type="ellipsoid" pos="-0.015 -0.325 0.008" size="0.042 0.05 0.034"/>
                   <geom class="limb_collision" type="capsule" fromto="0 0 0.01 0 -0.3 0.01" size="0.043"/>
-                  <body name="arm_left_tool_link" pos="0 -0.35231 0.0011086" euler="-1.5708 -0.2618 1.5708">
+                  <body name="arm_left_tool_link" gravcomp="1" pos="0 -0.35231 0.0011086" euler="-1.5708 -0.2618 1.5708">
                     <site name="arm_left_tool"/>
-                    <body name="hand_left_fingers_link" euler="3.1416 0 0">
+                    <body name="hand_left_fingers_link" gravcomp="1" euler="3.1416 0 0">
                       <inertial pos="0 0 0" mass="0.05" diaginertia="0.001 0.001 0.001"/>
                       <joint name="hand_left_fingers_joint" range="0.0 1.3089969389957472" class="hand" axis="0 0 1"/>
                     </body>
                   </body>
-                  <body name="hand_left_1_link" pos="0 -0.35231 0.0011086" euler="-1.5708 -0.2618 1.5708">
+                  <body name="hand_left_1_link" gravcomp="1" pos="0 -0.35231 0.0011086" euler="-1.5708 -0.2618 1.5708">
                     <inertial pos="-0.0194858087119051 -0.00284946290069976 -0.000289044791174375" mass="0.040072"
                               fullinertia="1.56769636746935e-06 4.6054803967178e-06 4.01623373583446e-06 2.22831013516217e-08 7.74537720537552e-09 2.08251121489226e-10"/>
                     <joint name="hand_left_virtual_1_joint" class="finger" axis="0 0 -1" range="0 1.35"/>
                     <geom class="finger" pos="-0.017 -0.0045 0" size="0.021 0.0125 0.033"/>
-                    <body name="hand_left_2_link" pos="-0.037185 0.0001459 0">
+                    <body name="hand_left_2_link" gravcomp="1" pos="-0.037185 0.0001459 0">
                       <inertial pos="-0.0159508701186225 0.00214676466101674 0.000361575914240066" mass="0.026204"
                                 fullinertia="9.15137557050205e-07 2.67374552400975e-06 2.38630247657937e-06 5.3927377524493e-07 -5.3325168061876e-09 -6.4411286354103e-10"/>
                       <joint name="hand_left_virtual_2_joint" class="finger" axis="0 0 -1" range="0 1.5708"/>
@@ -260,48 +260,48 @@
         </body>
 
         <!-- Right arm: the left arm mirrored in y, with the vendor's own origins and axis signs. -->
-        <body name="arm_right_base_link" pos="-0.219 -0.097624 1.1111" euler="-1.8325957145940461 0 3.141592653589793">
+        <body name="arm_right_base_link" gravcomp="1" pos="-0.219 -0.097624 1.1111" euler="-1.8325957145940461 0 3.141592653589793">
           <inertial pos="0.010252 -2.0895e-06 -0.010085" mass="0.41717"
                     fullinertia="0.00020772 0.00033949 0.00046362 6.9296e-09 3.5124e-08 -5.2354e-09"/>
           <geom class="visual_arm" type="cylinder" pos="0.005 0 -0.01" size="0.05 0.012"/>
-          <body name="arm_right_1_link">
+          <body name="arm_right_1_link" gravcomp="1">
             <inertial pos="-0.012773 0.00044 0.083205" mass="0.730377"
                       fullinertia="0.000883728615044291 0.000710081638353236 0.000572003714116628 -3.94329374493785e-06 9.80047375813158e-05 3.01812335432792e-06"/>
             <joint name="arm_right_1_joint" range="-2.0943951023931953 2.0943951023931953" class="shoulder" axis="0 0 1"/>
             <geom class="visual_arm" type="capsule" fromto="-0.008 0 0.045 -0.008 0 0.115" size="0.047"/>
             <geom class="collision" type="capsule" fromto="-0.008 0 0.045 -0.008 0 0.115" size="0.047"/>
-            <body name="arm_right_2_link" pos="-0.001 0 0.1145" euler="1.5708 -1.8326 1.5708">
+            <body name="arm_right_2_link" gravcomp="1" pos="-0.001 0 0.1145" euler="1.5708 -1.8326 1.5708">
               <inertial pos="0.0037554 0.0474088 0.01356828" mass="0.589191"
                         fullinertia="0.0006238 0.000514 0.0007757 6.0701879e-06 9.3542493e-06 -9.8910641e-05"/>
               <joint name="arm_right_2_joint" range="-0.08726646259971647 2.705260340591211" class="shoulder" axis="0 0 1"/>
               <geom class="visual_arm" type="capsule" fromto="0.0025 0 0.0055 0.0025 -0.075 0.0055" size="0.048"/>
               <geom class="collision" type="capsule" fromto="0.0025 0 0.0055 0.0025 -0.075 0.0055" size="0.048"/>
-              <body name="arm_right_3_link" pos="0.005 -0.10157 0.001" euler="1.5707963267948966 -0.7853981633974483 0">
+              <body name="arm_right_3_link" gravcomp="1" pos="0.005 -0.10157 0.001" euler="1.5707963267948966 -0.7853981633974483 0">
                 <inertial pos="-0.0054056 0.0083079 0.06942" mass="0.465033"
                           fullinertia="0.0004078 0.0004135 0.0003238 -5.2043217e-05 3.12599823e-05 -2.6803484e-05"/>
                 <joint name="arm_right_3_joint" range="-2.0943951023931953 2.0943951023931953" class="upper_arm" axis="0 0 1"/>
                 <geom class="visual_arm" type="capsule" fromto="-0.0075 0.0075 0.05 -0.0075 0.0075 0.095" size="0.05"/>
                 <geom class="collision" type="capsule" fromto="-0.0075 0.0075 0.05 -0.0075 0.0075 0.095" size="0.05"/>
-                <body name="arm_right_4_link" pos="-0.0042426 0.0042426 0.1001" euler="1.5707963267948966 0 0.7853981633974483">
+                <body name="arm_right_4_link" gravcomp="1" pos="-0.0042426 0.0042426 0.1001" euler="1.5707963267948966 0 0.7853981633974483">
                   <inertial pos="0.0005502 -0.1185841 0.0184109" mass="0.595818"
                             fullinertia="0.00406585545706706 0.000334720111921714 0.00422931703883722 -0.000203216283995562 -8.35772941748004e-06 -0.00015724504214636"/>
                   <joint name="arm_right_4_joint" range="-0.08726646259971647 2.356194490192345" class="elbow" axis="0 0 1"/>
                   <geom class="visual_arm" type="capsule" fromto="0 0 0.01 0 0.26 0.01" size="0.043"/>
                   <geom class="visual_arm" type="ellipsoid" pos="-0.015 0.325 0.008" size="0.042 0.05 0.034"/>
                   <geom class="limb_collision" type="capsule" fromto="0 0 0.01 0 0.3 0.01" size="0.043"/>
-                  <body name="arm_right_tool_link" pos="0 0.35231 0.0011086" euler="1.5708 -0.2618 -1.5708">
+                  <body name="arm_right_tool_link" gravcomp="1" pos="0 0.35231 0.0011086" euler="1.5708 -0.2618 -1.5708">
                     <site name="arm_right_tool"/>
-                    <body name="hand_right_fingers_link">
+                    <body name="hand_right_fingers_link" gravcomp="1">
                       <inertial pos="0 0 0" mass="0.05" diaginertia="0.001 0.001 0.001"/>
                       <joint name="hand_right_fingers_joint" range="0.0 1.3089969389957472" class="hand" axis="0 0 1"/>
                     </body>
                   </body>
-                  <body name="hand_right_1_link" pos="0 0.35231 0.0011086" euler="1.5708 -0.2618 -1.5708">
+                  <body name="hand_right_1_link" gravcomp="1" pos="0 0.35231 0.0011086" euler="1.5708 -0.2618 -1.5708">
                     <inertial pos="-0.0194858087119051 -0.00284946290069976 -0.000289044791174375" mass="0.040072"
                               fullinertia="1.56769636746935e-06 4.6054803967178e-06 4.01623373583446e-06 2.22831013516217e-08 7.74537720537552e-09 2.08251121489226e-10"/>
                     <joint name="hand_right_virtual_1_joint" class="finger" axis="0 0 1" range="0 1.35"/>
                     <geom class="finger" pos="-0.017 -0.0045 0" size="0.021 0.0125 0.033"/>
-                    <body name="hand_right_2_link" pos="-0.037185 0.0001459 0">
+                    <body name="hand_right_2_link" gravcomp="1" pos="-0.037185 0.0001459 0">
                       <inertial pos="-0.0159508701186225 0.00214676466101674 0.000361575914240066" mass="0.026204"
                                 fullinertia="9.15137557050205e-07 2.67374552400975e-06 2.38630247657937e-06 5.3927377524493e-07 -5.3325168061876e-09 -6.4411286354103e-10"/>
                       <joint name="hand_right_virtual_2_joint" class="finger" axis="0 0 1" range="0 1.5708"/>

@@ -64,7 +64,7 @@ def check_invariant(joints: tuple[str, ...], sequence: list[tuple]) -> None:
             assert np.all(np.abs(sample.acceleration) <= limits.acceleration * (1 + TOL))
             jerk = (sample.acceleration - previous.acceleration) / DT
             assert np.all(np.abs(jerk) <= limits.jerk * (1 + TOL) + TOL)
-            _, stops_inside = controller._rest_positions()
+            stops_inside = controller._stops_safe(controller.state, limits.lower, limits.upper)
             assert stops_inside.all(), f"tick {tick}: the stop from {sample} leaves the limits"
             previous = sample
 
