@@ -2,7 +2,15 @@
 
 import importlib
 
-BENCHMARKS = ("foundation_speed", "foundation_accuracy", "gesture_retarget", "world", "learning", "social_envs")
+BENCHMARKS = (
+    "foundation_speed",
+    "foundation_accuracy",
+    "gesture_retarget",
+    "bvh_retarget",
+    "world",
+    "learning",
+    "social_envs",
+)
 
 for name in BENCHMARKS:
     print(f"== benchmarks.{name}", flush=True)

@@ -358,13 +358,63 @@ def resample(values: np.ndarray, fps_in: float, fps_out: float) -> np.ndarray:
     return (1 - a) * values[k] + a * values[k + 1]
 
 
+FINGERS = ("thumb", "index", "middle", "ring", "pinky")
+
+
+def finger_chains(motion: BvhMotion, side: str) -> list[tuple[int, int]]:
+    """(base, tip) point indices of each finger of the `side` ("left" or "right") hand: the finger's first
+    joint (e.g. Mixamo's LeftHandIndex1) and the last point below it."""
+    names = motion.point_names()
+    keys = [_key(n) for n in names]
+    children = {k: [c for c, j in enumerate(motion.joints) if j.parent == k] for k in range(len(motion.joints))}
+    chains = []
+    for finger in FINGERS:
+        base = next(
+            (k for k, n in enumerate(keys[: len(motion.joints)]) if side in n and finger in n and n.endswith("1")), None
+        )
+        if base is None:
+            continue
+        tip = base
+        while children[tip]:
+            tip = children[tip][0]
+        end = names.index(names[tip] + END) if names[tip] + END in names else tip
+        if end != base:
+            chains.append((base, end))
+    return chains
+
+
+def hand_open_from_fingers(motion: BvhMotion, points: np.ndarray, wrists: tuple[int, int]) -> np.ndarray | None:
+    """How open each hand is (T, 2) in [0, 1] from the finger joints: per finger, the cosine between the
+    hand's direction (forearm -> wrist -> finger base) and the finger's (base -> tip), clipped at 0, averaged;
+    None unless both hands have fingers."""
+    openness = []
+    for side, wrist in zip(("left", "right"), wrists):
+        chains = finger_chains(motion, side)
+        if not chains:
+            return None
+        cosines = []
+        for base, tip in chains:
+            hand = points[:, base] - points[:, wrist]
+            finger = points[:, tip] - points[:, base]
+            norms = np.linalg.norm(hand, axis=1) * np.linalg.norm(finger, axis=1)
+            cosines.append(np.einsum("tk,tk->t", hand, finger) / np.maximum(norms, 1e-12))
+        openness.append(np.clip(np.mean(cosines, axis=0), 0.0, 1.0))
+    return np.stack(openness, axis=1)
+
+
 def bvh_to_poses(motion: BvhMotion, mapping: dict[str, int], fps: float = POSE_FPS) -> PoseSequence:
-    """The recording as a pose sequence at `fps`, in the person's axes (x right, y down, z forward)."""
+    """The recording as a pose sequence at `fps`, in the person's axes (x right, y down, z forward), with the
+    hand channel when both hands have finger joints."""
     names = list(JOINT_NAMES)
-    points = motion.positions()[:, [max(mapping[j], 0) for j in JOINT_NAMES]]  # (T, 10, 3)
+    every_point = motion.positions()
+    points = every_point[:, [max(mapping[j], 0) for j in JOINT_NAMES]]  # (T, 10, 3)
     if mapping["head_top"] == HEAD_TOP_EXTENDED:  # the head top continues the thorax -> nose line
         nose, thorax = points[:, names.index("nose")], points[:, names.index("thorax")]
         points[:, names.index("head_top")] = 2 * nose - thorax
     axes = person_axes(points, 0, 1, names.index("left_shoulder"), names.index("right_shoulder"))
     poses = resample(points @ axes, motion.fps, fps)
-    return PoseSequence(positions_to_directions(poses), fps)
+    wrists = (mapping["left_wrist"], mapping["right_wrist"])
+    hands = hand_open_from_fingers(motion, every_point, wrists)
+    return PoseSequence(
+        positions_to_directions(poses), fps, None if hands is None else resample(hands, motion.fps, fps)
+    )

@@ -3,6 +3,7 @@
 Joints: 0 spine, 1 thorax, 2 nose, 3 head top, 4 L shoulder, 5 L elbow, 6 L wrist, 7 R shoulder,
 8 R elbow, 9 R wrist. A frame is 9 unit vectors (child minus parent), 27 numbers, in the person's
 axes: x the person's right, y down, z forward (the way the person faces). 15 frames per second.
+Optionally a hand channel: how open each hand is, (T, 2) for (left, right), 0 closed to 1 open.
 """
 
 from __future__ import annotations
@@ -52,15 +53,24 @@ class PoseFormatError(AriTwinError, ValueError):
 
 @dataclass(frozen=True)
 class PoseSequence:
-    """Bone directions (T, 9, 3), unit vectors in the person's axes, at `fps` frames per second."""
+    """Bone directions (T, 9, 3), unit vectors in the person's axes, at `fps` frames per second, and
+    optionally how open the hands are, (T, 2) in [0, 1] for (left, right)."""
 
     directions: np.ndarray
     fps: float = POSE_FPS
+    hand_open: np.ndarray | None = None
 
     def __post_init__(self) -> None:
         validate_directions(self.directions)
         if not np.isfinite(self.fps) or not 0 < self.fps <= MAX_FPS:
             raise PoseFormatError(f"frame rate {self.fps} fps is invalid; expected 0 < fps <= {MAX_FPS:g}")
+        if self.hand_open is not None:
+            hands = np.asarray(self.hand_open)
+            if hands.shape != (len(self.directions), 2):
+                raise PoseFormatError(f"hand_open must have shape ({len(self.directions)}, 2), got {hands.shape}")
+            bad = np.argwhere(~(np.isfinite(hands) & (hands >= 0) & (hands <= 1)))
+            if bad.size:
+                raise PoseFormatError(f"frame {bad[0][0]}: hand_open {hands[tuple(bad[0])]} is not in [0, 1]")
 
     @property
     def duration_s(self) -> float:
@@ -120,15 +130,17 @@ def positions_to_directions(positions: np.ndarray) -> np.ndarray:
 
 
 def load_poses(path: Path | str, fps: float | None = None) -> PoseSequence:
-    """Read a pose sequence: `.npy` (array), `.npz` (`poses` or `directions`, optional `fps`), or `.json`.
+    """Read a pose sequence: `.npy` (array), `.npz` (`poses` or `directions`, optional `fps`, `hand_open`), or
+    `.json`.
 
-    JSON is either a list of frames or {"fps": F, "frames": [...]}; frames are (9, 3) or 27 numbers.
+    JSON is either a list of frames or {"fps": F, "frames": [...], "hand_open": [[l, r], ...]}; frames are
+    (9, 3) or 27 numbers.
     `fps` overrides the file's frame rate (default 15).
     """
     path = Path(path)
     try:
         if path.suffix == ".npy":
-            array, file_fps = np.load(path, allow_pickle=False), None
+            array, file_fps, hands = np.load(path, allow_pickle=False), None, None
         elif path.suffix == ".npz":
             with np.load(path, allow_pickle=False) as archive:
                 key = next((k for k in ("poses", "directions") if k in archive), None)
@@ -136,11 +148,14 @@ def load_poses(path: Path | str, fps: float | None = None) -> PoseSequence:
                     raise PoseFormatError(f"{path}: no 'poses' or 'directions' array; found {list(archive)}")
                 array = archive[key]
                 file_fps = float(archive["fps"]) if "fps" in archive else None
+                hands = np.asarray(archive["hand_open"], float) if "hand_open" in archive else None
         elif path.suffix == ".json":
             document = json.loads(path.read_text())
             frames = document.get("frames") if isinstance(document, dict) else document
             file_fps = document.get("fps") if isinstance(document, dict) else None
             array = np.array(frames, dtype=float)
+            hand_list = document.get("hand_open") if isinstance(document, dict) else None
+            hands = None if hand_list is None else np.array(hand_list, dtype=float)
         else:
             raise PoseFormatError(f"{path}: unknown pose file type '{path.suffix}'; valid: .npy, .npz, .json")
     except (OSError, ValueError, json.JSONDecodeError) as err:
@@ -148,18 +163,22 @@ def load_poses(path: Path | str, fps: float | None = None) -> PoseSequence:
             raise
         raise PoseFormatError(f"{path}: cannot read poses ({err})") from err
     try:
-        return PoseSequence(as_directions(array), float(fps or file_fps or POSE_FPS))
+        rate = fps if fps is not None else (file_fps if file_fps is not None else POSE_FPS)
+        return PoseSequence(as_directions(array), float(rate), hands)
     except PoseFormatError as err:
         raise PoseFormatError(f"{path}: {err}") from err
 
 
 def save_poses(path: Path | str, poses: PoseSequence) -> Path:
-    """Write a pose sequence as `.npz` (`poses` (T, 9, 3), `fps`) or `.npy`, atomically."""
+    """Write a pose sequence as `.npz` (`poses` (T, 9, 3), `fps`, `hand_open` if any) or `.npy`, atomically."""
     path = Path(path)
     with atomic_output(path) as tmp:
         if path.suffix == ".npz":
             with tmp.open("wb") as f:
-                np.savez(f, poses=poses.directions, fps=poses.fps)
+                if poses.hand_open is None:
+                    np.savez(f, poses=poses.directions, fps=poses.fps)
+                else:
+                    np.savez(f, poses=poses.directions, fps=poses.fps, hand_open=poses.hand_open)
         elif path.suffix == ".npy":
             with tmp.open("wb") as f:
                 np.save(f, poses.directions)

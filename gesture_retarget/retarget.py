@@ -9,16 +9,23 @@ import numpy as np
 from tqdm import tqdm
 
 from ari_twin.controllers.joint_trajectory import JointTrajectory
-from ari_twin.gesture_retarget.ik import IKSettings, RetargetIK
+from ari_twin.controllers.limits import JointLimits
+from ari_twin.gesture_retarget.hands import hand_targets
+from ari_twin.gesture_retarget.ik import MATCHED_BONES, IKSettings, RetargetIK
 from ari_twin.gesture_retarget.pose_format import PoseSequence
 from ari_twin.gesture_retarget.smoothing import smooth_frames
+from ari_twin.models.ari_v1 import HAND_JOINTS
+
+ARM_BONE_COLUMNS = [MATCHED_BONES.index(b) for b in (4, 5, 7, 8)]  # residual columns of the upper arms, forearms
 
 
 @dataclass(frozen=True)
 class RetargetResult:
-    """Frames (T, 10) [rad] from IK, their residuals (T, 6) [deg] and limit flags (T,), and the smoothed trajectory."""
+    """Arm and head frames (T, 10) [rad] from IK, hand targets (T, 2) [rad], the IK's residuals (T, 6) [deg]
+    and limit flags (T,), and the smoothed trajectory of all 12 joints."""
 
     frames: np.ndarray
+    hands: np.ndarray
     residual_deg: np.ndarray
     limit_active: np.ndarray
     trajectory: JointTrajectory
@@ -43,7 +50,8 @@ def retarget(
     progress: bool = False,
     ik: RetargetIK | None = None,
 ) -> RetargetResult:
-    """Retarget poses onto ARI's arms and head; the IK starts from `start` (default: the home pose)."""
+    """Retarget poses onto ARI's arms, head and hands (gesture_retarget.hands); the IK starts from `start`
+    (default: the home pose)."""
     ik = ik or RetargetIK(model, settings)
     q = ik.skeleton.home.copy() if start is None else np.asarray(start, float)
     frames, residuals, limited = [], [], []
@@ -55,5 +63,7 @@ def retarget(
         residuals.append(result.residual_deg)
         limited.append(result.limit_active)
     frames_array = np.array(frames)
-    trajectory = smooth_frames(frames_array, poses.fps, ik.limits)
-    return RetargetResult(frames_array, np.array(residuals), np.array(limited), trajectory)
+    hands = hand_targets(poses)
+    limits = JointLimits.for_joints(ik.limits.names + HAND_JOINTS, model)
+    trajectory = smooth_frames(np.hstack([frames_array, hands]), poses.fps, limits)
+    return RetargetResult(frames_array, hands, np.array(residuals), np.array(limited), trajectory)

@@ -13,7 +13,6 @@ from __future__ import annotations
 import argparse
 import dataclasses
 import json
-import math
 import shlex
 import sys
 import types
@@ -21,6 +20,7 @@ import typing
 from pathlib import Path
 from typing import Any, Literal, Protocol, TypeVar
 
+from ari_twin.base.argtypes import finite_float
 from ari_twin.base.atomic import atomic_output
 from ari_twin.learning.experiments.configs import field_docs, resolve_config
 
@@ -33,17 +33,6 @@ class ExperimentConfig(Protocol):
 
 
 C = TypeVar("C", bound=ExperimentConfig)
-
-
-def finite_float(text: str) -> float:
-    """argparse type for a finite number (nan and inf give a one-line argparse error)."""
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a number, got '{text}'") from None
-    if not math.isfinite(value):
-        raise argparse.ArgumentTypeError(f"expected a finite number, got '{text}'")
-    return value
 
 
 def boolean(text: str) -> bool:

@@ -13,6 +13,7 @@ from ari_twin.controllers.joint_trajectory import JointTrajectory, load_trajecto
 from ari_twin.gesture_retarget.ari_skeleton import RETARGET_JOINTS
 from ari_twin.gesture_retarget.pose_format import PoseSequence, save_poses
 from ari_twin.gesture_retarget.retarget import retarget
+from ari_twin.models.ari_v1 import HAND_JOINTS
 from tests.conftest import FIXTURES
 from tests.gesture_retarget.conftest import smooth_random_joint_frames
 
@@ -43,7 +44,7 @@ def test_retarget_command_writes_trajectory_and_video(ik, tmp_path, capsys):
     out, video = tmp_path / "gesture.npz", tmp_path / "gesture.mp4"
     assert main(["retarget", str(poses), "--out", str(out), "--video", str(video)]) == 0
     trajectory = load_trajectory(out)
-    assert trajectory.joint_names == RETARGET_JOINTS
+    assert trajectory.joint_names == RETARGET_JOINTS + HAND_JOINTS
     frames = list(iio.imiter(video))
     assert len(frames) == int(trajectory.duration_s * 30) + 1
     assert frames[0].shape == (480, 960, 3)
