@@ -48,8 +48,19 @@ def int_in(low: int, high: int) -> Callable[[str], int]:
     return parse
 
 
+def _check_writable_place(text: str, path: Path) -> None:
+    """The nearest existing folder above `path` must be a folder we may write to (missing ones get made)."""
+    ancestor = path.parent
+    while not ancestor.exists() and ancestor != ancestor.parent:
+        ancestor = ancestor.parent
+    if not ancestor.is_dir():
+        raise argparse.ArgumentTypeError(f"cannot write '{text}': '{ancestor}' is a file, not a folder")
+    if not os.access(ancestor, os.W_OK):
+        raise argparse.ArgumentTypeError(f"cannot write '{text}': '{ancestor}' is not writable (permission denied)")
+
+
 def output_file(*suffixes: str) -> Callable[[str], Path]:
-    """A file to write: one of `suffixes`, not a directory, in an existing folder we may write to."""
+    """A file to write: one of `suffixes`, not a directory, somewhere we may write (missing folders get made)."""
 
     def parse(text: str) -> Path:
         path = Path(text)
@@ -57,11 +68,9 @@ def output_file(*suffixes: str) -> Callable[[str], Path]:
             raise argparse.ArgumentTypeError(f"'{text}' must end in {' or '.join(suffixes)}")
         if path.is_dir():
             raise argparse.ArgumentTypeError(f"'{text}' is a directory, not a file")
-        folder = path.parent if str(path.parent) else Path(".")
-        if not folder.is_dir():
-            raise argparse.ArgumentTypeError(f"the folder of '{text}' does not exist")
-        if not os.access(folder, os.W_OK) or (path.exists() and not os.access(path, os.W_OK)):
+        if path.exists() and not os.access(path, os.W_OK):
             raise argparse.ArgumentTypeError(f"cannot write '{text}' (permission denied)")
+        _check_writable_place(text, path)
         return path
 
     return parse
@@ -81,3 +90,12 @@ def input_file(*suffixes: str) -> Callable[[str], Path]:
         return path
 
     return parse
+
+
+def output_folder(text: str) -> Path:
+    """A folder to write into: not a file, somewhere we may write (missing folders get made)."""
+    path = Path(text)
+    if path.exists() and not path.is_dir():
+        raise argparse.ArgumentTypeError(f"'{text}' is a file, not a folder")
+    _check_writable_place(text, path)
+    return path

@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import argparse
 import json
-from pathlib import Path
 
+from ari_twin.base.argtypes import input_file
 from ari_twin.gesture_retarget.limit_check import (
     check_trajectory,
     load_any_trajectories,
@@ -19,7 +19,9 @@ HELP = "check a trajectory (.npz or play_motion .yaml) against ARI's limits"
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """TRAJ, --json."""
-    parser.add_argument("trajectory", type=Path)
+    parser.add_argument(
+        "trajectory", type=input_file(".npz", ".yaml", ".yml"), help="trajectory .npz or play_motion YAML"
+    )
     parser.add_argument("--json", action="store_true", help="print JSON")
 
 

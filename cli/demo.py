@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from ari_twin.base.argtypes import output_file
 from ari_twin.cli.motion_video import add_video_arguments, load_named, render_motions_from
 from ari_twin.sim.motion_library import PAL_DEMO_MOTIONS, TWIN_DEMO_MOTIONS, default_motions_path, pal_motions_path
 
@@ -14,7 +15,7 @@ HELP = "a video of ARI performing PAL's motions"
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """--out and the video options."""
-    parser.add_argument("--out", type=Path, default=Path("ari_demo.mp4"))
+    parser.add_argument("--out", type=output_file(".mp4"), default=Path("ari_demo.mp4"), help="output .mp4")
     add_video_arguments(parser)
 
 

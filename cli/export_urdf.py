@@ -3,8 +3,8 @@
 from __future__ import annotations
 
 import argparse
-from pathlib import Path
 
+from ari_twin.base.argtypes import output_file
 from ari_twin.models import SCENE_XML
 from ari_twin.sim.robot import load_model
 from ari_twin.sim.urdf_export import write_urdf
@@ -15,7 +15,7 @@ HELP = "write ARI as URDF (primitive geometry)"
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """OUT."""
-    parser.add_argument("out", type=Path)
+    parser.add_argument("out", type=output_file(".urdf"), help="output .urdf")
 
 
 def run(args: argparse.Namespace) -> int:

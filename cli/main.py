@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import signal
 import sys
 from collections.abc import Sequence
 from types import ModuleType
@@ -40,12 +41,26 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point; returns the exit status: 0 ok, 1 limits violated (check-limits), 2 bad input (one-line message)."""
-    args = build_parser().parse_args(argv)
+    try:
+        args = build_parser().parse_args(argv)
+    except SystemExit as stop:  # argparse: --help (0) or a bad argument (2, its one-line message printed)
+        return int(stop.code or 0)
+    previous = signal.signal(signal.SIGTERM, _interrupt)  # a kill cleans up like Ctrl-C: no partial files
     try:
         return COMMANDS[args.command].run(args)
     except AriTwinError as err:
         print(f"ari-twin: error: {err}", file=sys.stderr)
         return 2
+    except KeyboardInterrupt:
+        print("ari-twin: interrupted; no partial output was left", file=sys.stderr)
+        return 130
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+
+
+def _interrupt(signum: int, frame: object) -> None:
+    """SIGTERM handler: raise KeyboardInterrupt, so that every atomic write removes its temporary file."""
+    raise KeyboardInterrupt
 
 
 if __name__ == "__main__":

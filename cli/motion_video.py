@@ -8,6 +8,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ari_twin.base.argtypes import float_in, int_in
 from ari_twin.base.errors import AriTwinError
 from ari_twin.controllers.ari import AriController
 from ari_twin.controllers.play_motion import Motion, load_motions
@@ -17,15 +18,18 @@ from ari_twin.sim.robot import load_model
 from ari_twin.sim.simulation import Simulation
 from ari_twin.sim.video import OffscreenRenderer, write_video
 
+MAX_VIDEO_SIDE = 3840  # pixels; MuJoCo's off-screen buffer is sized to the request
 SETTLE_S = 0.5  # still frames before and after a motion in a video [s]
 
 
 def add_video_arguments(parser: argparse.ArgumentParser) -> None:
     """--camera, --width, --height, --fps, --quality."""
     parser.add_argument("--camera", default="front_three_quarter", help="camera of scene.xml to record from")
-    parser.add_argument("--width", type=int, default=640)
-    parser.add_argument("--height", type=int, default=480)
-    parser.add_argument("--fps", type=float, default=CAMERA_RATE_HZ)
+    parser.add_argument("--width", type=int_in(16, MAX_VIDEO_SIDE), default=640, help=f"pixels, 16..{MAX_VIDEO_SIDE}")
+    parser.add_argument("--height", type=int_in(16, MAX_VIDEO_SIDE), default=480, help=f"pixels, 16..{MAX_VIDEO_SIDE}")
+    parser.add_argument(
+        "--fps", type=float_in(1.0, 120.0), default=CAMERA_RATE_HZ, help="video frames per second, 1..120"
+    )
     parser.add_argument("--quality", choices=("fast", "full"), default="fast")
 
 

@@ -3,8 +3,8 @@
 from __future__ import annotations
 
 import argparse
-from pathlib import Path
 
+from ari_twin.base.argtypes import input_file, output_file
 from ari_twin.cli.motion_video import add_video_arguments, load_named, render_motions_from
 from ari_twin.sim.motion_library import default_motions_path
 
@@ -15,8 +15,10 @@ HELP = "play a play_motion motion and record a video"
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """NAME, --motions, --video and the video options."""
     parser.add_argument("name")
-    parser.add_argument("--motions", type=Path, default=None, help="play_motion YAML (default: PAL's ARI v1 library)")
-    parser.add_argument("--video", type=Path, required=True, help="output .mp4")
+    parser.add_argument(
+        "--motions", type=input_file(".yaml", ".yml"), default=None, help="play_motion YAML (default: PAL's library)"
+    )
+    parser.add_argument("--video", type=output_file(".mp4"), required=True, help="output .mp4")
     add_video_arguments(parser)
 
 

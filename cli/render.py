@@ -11,13 +11,15 @@ from __future__ import annotations
 
 import argparse
 import json
+import shutil
+import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 
 import mujoco
 import numpy as np
 
-from ari_twin.base.atomic import atomic_output
+from ari_twin.base.argtypes import float_in, int_in, output_file, output_folder
 from ari_twin.base.errors import ConfigError
 from ari_twin.controllers.ari import AriController
 from ari_twin.sim.audio import SoundMapConfig, bin_centres, sound_map
@@ -26,6 +28,8 @@ from ari_twin.sim.ground_truth import PeopleIndex, SequenceRecorder, people_trut
 from ari_twin.sim.overlays import draw_truth, sound_panel
 from ari_twin.sim.video import OffscreenRenderer, write_video
 from ari_twin.sim.world import ROBOT_PREFIX, SCENARIOS, World, WorldConfig
+
+MAX_SECONDS = 3600.0  # longest video `render` makes
 
 NAME = "render"
 HELP = "a world with people: ARI's cameras and an observer, as one video"
@@ -108,16 +112,30 @@ def render_world(request: RenderRequest, out: Path) -> Path:
     try:
         path = write_video(out, frames, next_frame, request.fps, description=out.name)
         if request.export_gt is not None:
-            for recorder in recorders.values():
-                recorder.write(request.export_gt)
-            with atomic_output(Path(request.export_gt) / "world.json") as tmp:
-                tmp.write_text(_world_summary(world))
+            _write_ground_truth(Path(request.export_gt), list(recorders.values()), _world_summary(world))
     finally:
         for cam in cameras.values():
             cam.close()
         if external is not None:
             external.close()
     return path
+
+
+def _write_ground_truth(folder: Path, recorders: list[SequenceRecorder], summary: str) -> None:
+    """Write every camera's ground truth and world.json into a new folder beside `folder`, then put it in
+    `folder`'s place (replacing what was there): a reader never sees a half-written or mixed folder."""
+    folder.parent.mkdir(parents=True, exist_ok=True)
+    staging = Path(tempfile.mkdtemp(prefix=f".{folder.name}-", dir=folder.parent))
+    try:
+        for recorder in recorders:
+            recorder.write(staging)
+        (staging / "world.json").write_text(summary)
+        if folder.exists():
+            shutil.rmtree(folder)
+        staging.rename(folder)
+    except BaseException:
+        shutil.rmtree(staging, ignore_errors=True)
+        raise
 
 
 def _world_summary(world: World) -> str:
@@ -137,18 +155,29 @@ def _world_summary(world: World) -> str:
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """--scenario, --seconds, --out, --views, --annotate, --export-gt, --people, --seed, --quality."""
     parser.add_argument("--scenario", default="reception", help=f"one of: {', '.join(SCENARIOS)}")
-    parser.add_argument("--seconds", type=float, default=10.0)
-    parser.add_argument("--out", type=Path, required=True, help="output .mp4")
+    parser.add_argument(
+        "--seconds", type=float_in(0.1, MAX_SECONDS), default=10.0, help=f"video length, 0.1..{MAX_SECONDS:g} s"
+    )
+    parser.add_argument("--out", type=output_file(".mp4"), required=True, help="output .mp4")
     parser.add_argument("--views", default="fisheye,head,external", help="comma-separated: fisheye, head, external")
     parser.add_argument("--annotate", action="store_true", help="boxes, ids, skeletons, speakers, the sound map")
-    parser.add_argument("--export-gt", type=Path, default=None, help="folder for MOTChallenge and COCO ground truth")
-    parser.add_argument("--people", type=int, default=5)
-    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument(
+        "--export-gt",
+        type=output_folder,
+        default=None,
+        help="new or empty folder for MOTChallenge/COCO ground truth",
+    )
+    parser.add_argument("--overwrite", action="store_true", help="let --export-gt replace a folder's contents")
+    parser.add_argument("--people", type=int_in(0, 200), default=5, help="0..200, and as many as fit the room")
+    parser.add_argument("--seed", type=int_in(0, 2**32 - 1), default=0, help="0..2^32-1")
     parser.add_argument("--quality", choices=("fast", "full"), default="fast")
 
 
 def run(args: argparse.Namespace) -> int:
     """Render the world video (and ground truth)."""
+    if args.export_gt is not None and args.export_gt.is_dir() and any(args.export_gt.iterdir()) and not args.overwrite:
+        raise ConfigError(f"--export-gt {args.export_gt} is not empty; give --overwrite to replace its contents")
+    WorldConfig(scenario=args.scenario, num_people=args.people, seed=args.seed).resolved()  # fails before rendering
     request = RenderRequest(
         world=WorldConfig(scenario=args.scenario, num_people=args.people, seed=args.seed),
         seconds=args.seconds,

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import zipfile
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -10,6 +11,9 @@ import numpy as np
 
 from ari_twin.base.atomic import atomic_output
 from ari_twin.base.errors import MotionFileError
+
+MAX_SAMPLES = 10_000_000  # longest trajectory a file may hold
+MAX_DURATION_S = 3600.0
 
 
 @dataclass(frozen=True)
@@ -23,6 +27,9 @@ class JointTrajectory:
     qdd: np.ndarray | None = None
 
     def __post_init__(self) -> None:
+        twice = sorted({name for name in self.joint_names if self.joint_names.count(name) > 1})
+        if twice:
+            raise MotionFileError(f"trajectory names joint(s) {twice} more than once")
         n, j = len(self.t), len(self.joint_names)
         if self.t.ndim != 1 or n == 0:
             raise MotionFileError(f"trajectory times must be a non-empty (N,) array, got shape {self.t.shape}")
@@ -38,6 +45,11 @@ class JointTrajectory:
         if not np.isfinite(self.t).all() or np.any(np.diff(self.t) <= 0):
             k = int(np.argmax(~(np.diff(self.t) > 0))) + 1 if n > 1 else 0
             raise MotionFileError(f"trajectory times must be finite and increasing (sample {k})")
+        if self.t[-1] - self.t[0] > MAX_DURATION_S or n > MAX_SAMPLES:
+            raise MotionFileError(
+                f"trajectory of {n} samples over {self.t[-1] - self.t[0]:g} s is longer than "
+                f"{MAX_SAMPLES} samples or {MAX_DURATION_S:g} s"
+            )
 
     @property
     def duration_s(self) -> float:
@@ -83,17 +95,27 @@ def load_trajectory(path: Path | str) -> JointTrajectory:
             if missing:
                 raise MotionFileError(f"{path}: missing array(s) {missing}; found {list(archive)}")
             arrays = {k: archive[k] for k in archive.files}
-    except (OSError, ValueError) as err:
+    except (OSError, ValueError, EOFError, zipfile.BadZipFile) as err:
         if isinstance(err, MotionFileError):
             raise
         raise MotionFileError(f"{path}: cannot read trajectory ({err})") from err
     try:
+        names = arrays["joint_names"]
+        if names.ndim != 1 or names.dtype.kind not in "US":
+            raise MotionFileError(f"'joint_names' must be a list of names, got {names.dtype} of shape {names.shape}")
         return JointTrajectory(
-            tuple(str(n) for n in arrays["joint_names"]),
-            np.asarray(arrays["t"], float),
-            np.asarray(arrays["q"], float),
-            np.asarray(arrays["qd"], float) if "qd" in arrays else None,
-            np.asarray(arrays["qdd"], float) if "qdd" in arrays else None,
+            tuple(str(n) for n in names),
+            _numbers(arrays, "t"),
+            _numbers(arrays, "q"),
+            _numbers(arrays, "qd") if "qd" in arrays else None,
+            _numbers(arrays, "qdd") if "qdd" in arrays else None,
         )
     except MotionFileError as err:
         raise MotionFileError(f"{path}: {err}") from err
+
+
+def _numbers(arrays: dict[str, np.ndarray], name: str) -> np.ndarray:
+    """Array `name` as floats; MotionFileError if it holds anything else."""
+    if arrays[name].dtype.kind not in "biuf":
+        raise MotionFileError(f"'{name}' must hold numbers, got {arrays[name].dtype}")
+    return np.asarray(arrays[name], float)

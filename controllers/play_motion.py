@@ -17,6 +17,8 @@ from ari_twin.controllers.limits import JointLimits
 from ari_twin.controllers.trajectory import JointTrajectoryController
 from ari_twin.models.ari_v1 import JOINT_LIMITS
 
+MAX_MOTION_S = 3600.0  # longest motion a file may describe
+
 
 @dataclass(frozen=True)
 class Motion:
@@ -66,7 +68,9 @@ def _parse_motion(source: str, name: str, body: object) -> Motion:
             raise _motion_error(source, name, f"{where} has a non-numeric value ({err})") from err
         if q.ndim != 1 or len(q) != len(joints):
             raise _motion_error(source, name, f"{where} has {q.size} positions for {len(joints)} joints")
-        if not np.isfinite(t) or t < 0 or (times and t <= times[-1]):
+        if not np.isfinite(t) or t > MAX_MOTION_S:
+            raise _motion_error(source, name, f"{where}: time_from_start {t} is not in 0..{MAX_MOTION_S:g} s")
+        if t < 0 or (times and t <= times[-1]):
             previous = f" after {times[-1]}" if times else ""
             raise _motion_error(source, name, f"{where}: time_from_start {t} is not increasing{previous}")
         bad = np.flatnonzero(~np.isfinite(q) | (q < limits.lower) | (q > limits.upper))
@@ -100,9 +104,11 @@ def load_motions(path: Path | str) -> dict[str, Motion]:
     """Read a play_motion YAML file."""
     path = Path(path)
     try:
-        text = path.read_text()
+        text = path.read_text(encoding="utf-8")
+    except UnicodeDecodeError as err:
+        raise MotionFileError(f"{path}: not UTF-8 text ({err.reason} at byte {err.start})") from err
     except OSError as err:
-        raise MotionFileError(f"cannot read motion file {path}: {err}") from err
+        raise MotionFileError(f"cannot read motion file {path}: {err.strerror or err}") from err
     return parse_motions(text, str(path))
 
 

@@ -9,6 +9,7 @@ Optionally a hand channel: how open each hand is, (T, 2) for (left, right), 0 cl
 from __future__ import annotations
 
 import json
+import zipfile
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -158,7 +159,7 @@ def load_poses(path: Path | str, fps: float | None = None) -> PoseSequence:
             hands = None if hand_list is None else np.array(hand_list, dtype=float)
         else:
             raise PoseFormatError(f"{path}: unknown pose file type '{path.suffix}'; valid: .npy, .npz, .json")
-    except (OSError, ValueError, json.JSONDecodeError) as err:
+    except (OSError, ValueError, TypeError, EOFError, zipfile.BadZipFile, json.JSONDecodeError) as err:
         if isinstance(err, PoseFormatError):
             raise
         raise PoseFormatError(f"{path}: cannot read poses ({err})") from err

@@ -78,6 +78,10 @@ class WorldConfig:
             raise ConfigError(f"groups must be >= 0, got {self.groups}")
         control_substeps(self.control_dt_s, self.people_dt_s)  # a whole multiple, else ConfigError
         robot = self.robot_pose or (room[0] - 1.0, room[1] / 2, np.pi)
+        if len(robot) != 3 or not all(np.isfinite(robot)):
+            raise ConfigError(f"robot_pose must be three finite numbers (x [m], y [m], yaw [rad]), got {robot}")
+        if not (0.0 < robot[0] < room[0] and 0.0 < robot[1] < room[1]):
+            raise ConfigError(f"robot_pose {tuple(robot)} is outside the {room[0]:g} x {room[1]:g} m room")
         furniture = self.furniture if self.furniture is not None else scenario_furniture(self.scenario, room)
         resolved = WorldConfig(
             scenario=self.scenario,
@@ -91,13 +95,21 @@ class WorldConfig:
             furniture=tuple(furniture),
             behaviour=self.behaviour,
         )
-        capacity = _free_area(resolved) / (np.pi * 0.6**2)  # a person needs a 0.6 m circle to move in
+        capacity = max_people(resolved)
         if self.num_people > capacity:
             raise ConfigError(
-                f"{self.num_people} people do not fit a {room[0]:g} x {room[1]:g} m {self.scenario}; "
-                f"at most {int(capacity)}"
+                f"{self.num_people} people do not fit a {room[0]:g} x {room[1]:g} m {self.scenario}; at most {capacity}"
             )
         return resolved
+
+
+PLACEMENT_DENSITY = 0.45  # of the free floor: random placement jams near 0.547 (random sequential adsorption)
+
+
+def max_people(config: WorldConfig) -> int:
+    """How many people a resolved configuration's room holds: each needs a 0.6 m circle to move in, and
+    people placed at random fill at most PLACEMENT_DENSITY of the free floor with such circles."""
+    return int(PLACEMENT_DENSITY * _free_area(config) / (np.pi * 0.6**2))
 
 
 def _free_area(config: WorldConfig) -> float:

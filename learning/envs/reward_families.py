@@ -115,7 +115,18 @@ def task_from_dict(description: dict, components: int) -> Task:
         raise ConfigError(f"unknown reward family {family!r}; valid: {', '.join(FAMILIES)}")
     if inputs != components:
         raise ConfigError(f"the task takes {inputs} reward components, the environment has {components}")
+    if not _all_finite(task.to_dict()):
+        raise ConfigError(f"the {family} task has a non-finite number: {description}")
     return task
+
+
+def _all_finite(value: object) -> bool:
+    """Whether every number in nested dicts, lists and tuples is finite."""
+    if isinstance(value, dict):
+        return all(_all_finite(v) for v in value.values())
+    if isinstance(value, list | tuple):
+        return all(_all_finite(v) for v in value)
+    return not isinstance(value, float) or bool(np.isfinite(value))
 
 
 def parse_task_spec(spec: str, components: int) -> Task:
@@ -133,7 +144,7 @@ def parse_task_spec(spec: str, components: int) -> Task:
     if path.is_file():
         try:
             return task_from_dict(json.loads(path.read_text()), components)
-        except (json.JSONDecodeError, KeyError, TypeError) as error:
+        except (json.JSONDecodeError, UnicodeDecodeError, KeyError, TypeError, ValueError) as error:
             raise ConfigError(f"{path}: not a task description ({error})") from None
     raise ConfigError(
         f"bad task spec '{spec}'; valid: convex:w1,...,w{components} | convex-seed:N | mlp-seed:N | a JSON file"

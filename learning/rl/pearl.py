@@ -24,7 +24,7 @@ from torch import nn
 
 from ari_twin.learning.rl.checkpoint import CheckpointError, read_checkpoint, restore_modules, save_checkpoint
 from ari_twin.learning.rl.networks import built_with, mlp
-from ari_twin.learning.rl.sac import SoftActorCritic, soft_update
+from ari_twin.learning.rl.sac import MAX_LAYER_WIDTH, SoftActorCritic, soft_update
 
 Conditioning = Literal["pearl", "rbf", "matched"]
 
@@ -58,6 +58,9 @@ class PEARLConfig:
 
     def validate(self) -> None:
         """Raise ValueError before any training on bad values."""
+        sizes = [*self.hidden, *self.encoder_hidden]
+        if max(sizes, default=1) > MAX_LAYER_WIDTH:
+            raise ValueError(f"layer widths must be at most {MAX_LAYER_WIDTH}, got {sizes}")
         if self.latent < 1 or self.rbf_units < 1:
             raise ValueError(f"latent size and rbf_units (k) must be >= 1, got {self.latent}, {self.rbf_units}")
         if self.conditioning not in ("pearl", "rbf", "matched"):

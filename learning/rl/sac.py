@@ -24,6 +24,8 @@ LOG_STD_RANGE = (-20.0, 2.0)
 
 __all__ = ["SAC", "CheckpointError", "SACConfig", "SquashedGaussianActor", "TwinCritic"]
 
+MAX_LAYER_WIDTH = 4096  # widest hidden layer a config may ask for
+
 
 @dataclass(frozen=True, kw_only=True)
 class SACConfig:
@@ -46,6 +48,8 @@ class SACConfig:
 
     def validate(self) -> None:
         """Raise ValueError on out-of-range values."""
+        if max(self.hidden, default=1) > MAX_LAYER_WIDTH:
+            raise ValueError(f"layer widths must be at most {MAX_LAYER_WIDTH}, got {self.hidden}")
         if min(self.hidden, default=1) < 1 or self.batch_size < 1:
             raise ValueError(f"network sizes and batch must be >= 1, got {self.hidden}, {self.batch_size}")
         if not 0 < self.polyak <= 1 or not 0 <= self.discount < 1 or self.learning_rate <= 0:

@@ -16,6 +16,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ari_twin.base.errors import ConfigError
 from ari_twin.base.geometry import local_to_world, rot2d, world_to_local, wrap_angle
 from ari_twin.sim.people.avatar import CrowdPose
 from ari_twin.sim.people.social_force import (
@@ -192,7 +193,7 @@ class Crowd:
                 continue
             if avoid is None or len(avoid) == 0 or row_norms(avoid - point).min() >= 2 * clearance_m:
                 return point
-        raise RuntimeError("no free space left in the room for a person")
+        raise ConfigError("no free space left in the room for a person")
 
     def _all_obstacles(self) -> list[Rectangle]:
         return self.obstacles + ([self.robot] if self.robot is not None else [])
