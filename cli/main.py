@@ -7,7 +7,7 @@ import signal
 import sys
 from collections.abc import Sequence
 from types import ModuleType
-from typing import Protocol, cast
+from typing import NoReturn, Protocol, cast
 
 from ari_twin.base.errors import AriTwinError
 from ari_twin.cli import check_limits, demo, export_urdf, info, play_motion, render, retarget, run_policy
@@ -30,9 +30,16 @@ _MODULES: tuple[ModuleType, ...] = (info, play_motion, export_urdf, retarget, ch
 COMMANDS: dict[str, Command] = {m.NAME: cast(Command, m) for m in _MODULES}
 
 
+class OneLineParser(argparse.ArgumentParser):
+    """argparse with its errors as one line on stderr (no usage block): `ari-twin CMD: error: ...`, exit 2."""
+
+    def error(self, message: str) -> NoReturn:
+        self.exit(2, f"{self.prog}: error: {message}\n")
+
+
 def build_parser() -> argparse.ArgumentParser:
-    """The argument parser of `ari-twin`."""
-    parser = argparse.ArgumentParser(prog="ari-twin", description="MuJoCo digital twin of PAL Robotics' ARI")
+    """The argument parser of `ari-twin` (its sub-parsers are OneLineParsers too)."""
+    parser = OneLineParser(prog="ari-twin", description="MuJoCo digital twin of PAL Robotics' ARI")
     commands = parser.add_subparsers(dest="command", required=True)
     for name, command in COMMANDS.items():
         command.add_arguments(commands.add_parser(name, help=command.HELP, description=command.HELP))

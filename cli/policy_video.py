@@ -10,6 +10,7 @@ smoothly on video.
 
 from __future__ import annotations
 
+import importlib
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -55,10 +56,17 @@ def load_policy_for(checkpoint: Path, env_name: str) -> tuple[PEARL, dict]:
     return agent, metadata
 
 
+def _reward_components(env_name: str) -> int:
+    """How many reward components the environment's tasks combine (its class's `components`)."""
+    module, _, name = ARI_ENVS[env_name].partition(":")
+    return len(getattr(importlib.import_module(module), name).components)
+
+
 def run_policy(run: PolicyRun, out: Path) -> tuple[Path, dict]:
     """Adapt, play one rendered episode in the physics fidelity; returns the video path and the episode summary."""
     agent, metadata = load_policy_for(run.checkpoint, run.env)
     family = metadata.get("family", "convex")
+    task = parse_task_spec(run.task or f"{family}-seed:0", _reward_components(run.env))  # before any work
     options = {"episode_steps": run.episode_steps} if run.episode_steps else {}
     env = make_ari_env(run.env, fidelity="physics", family=family, people_dt_s=VIDEO_PEOPLE_DT_S, **options)
     if box_size(env.observation_space) != agent.observations:
@@ -66,7 +74,6 @@ def run_policy(run: PolicyRun, out: Path) -> tuple[Path, dict]:
             f"checkpoint {run.checkpoint} expects {agent.observations} observations, {run.env} gives "
             f"{box_size(env.observation_space)}"
         )
-    task = parse_task_spec(run.task or f"{family}-seed:0", len(env.components))
     env.set_task(task)
     env.reset(seed=run.seed)
     z, _ = infer_task(agent, env, run.exploration_steps, np.random.default_rng(run.seed))

@@ -44,6 +44,12 @@ def test_every_scenario_steps_1_s_under_control_noise_without_warnings(scenario)
         (WorldConfig(num_people=-1), "num_people"),
         (WorldConfig(scenario="corridor", num_people=200), "do not fit"),
         (WorldConfig(people_dt_s=0.015), "whole multiple"),
+        (
+            WorldConfig(robot_pose=(100.0, 100.0, 0.0)),
+            r"robot_pose \(100.0, 100.0, 0.0\) is outside the 15 x 10 m room",
+        ),
+        (WorldConfig(robot_pose=(1.0, float("nan"), 0.0)), "three finite numbers"),
+        (WorldConfig(num_people=47), "at most 46"),
     ],
 )
 def test_bad_configurations_fail_with_a_clear_message(config, message):
