@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from ari_twin.controllers.ari import AriController
 from ari_twin.controllers.diff_drive import DiffDriveController, Twist, WheelOdometry, twist_to_wheels, wheels_to_twist
@@ -94,3 +96,35 @@ def test_a_commanded_90_degree_turn_ends_within_2_degrees(sim):
     assert abs(np.degrees(yaw) - 90.0) < 2.0
     assert np.hypot(*(controller.odometry.pose[:2] - [x, y])) < 0.02
     assert abs(np.degrees(controller.odometry.pose[2] - yaw)) < 2.0
+
+
+@settings(max_examples=60, deadline=None)
+@given(
+    st.lists(
+        st.tuples(
+            st.one_of(st.floats(allow_nan=True, allow_infinity=True), st.sampled_from([1e9, -1e9])),
+            st.one_of(st.floats(allow_nan=True, allow_infinity=True), st.sampled_from([1e9, -1e9])),
+            st.integers(1, 40),
+        ),
+        min_size=1,
+        max_size=8,
+    )
+)
+def test_any_twist_sequence_stays_within_the_base_limits(commands):
+    dt = 0.01
+    base = DiffDriveController(dt)
+    previous = Twist(0.0, 0.0)
+    for v, w, periods in commands:
+        for _ in range(periods):
+            base.command(v, w)
+            wheels = base.update()
+            now = base.current
+            assert np.all(np.isfinite(wheels)) and np.all(np.abs(wheels) <= ari_v1.WHEEL_VELOCITY_MAX_RAD_S + 1e-9)
+            assert ari_v1.BASE_LINEAR_VELOCITY_MIN_M_S - 1e-12 <= now.linear_m_s <= ari_v1.BASE_LINEAR_VELOCITY_MAX_M_S
+            assert abs(now.angular_rad_s) <= ari_v1.BASE_ANGULAR_VELOCITY_MAX_RAD_S + 1e-12
+            assert abs(now.linear_m_s - previous.linear_m_s) <= ari_v1.BASE_LINEAR_ACCELERATION_MAX_M_S2 * dt + 1e-12
+            assert (
+                abs(now.angular_rad_s - previous.angular_rad_s)
+                <= ari_v1.BASE_ANGULAR_ACCELERATION_MAX_RAD_S2 * dt + 1e-12
+            )
+            previous = now
