@@ -85,8 +85,8 @@ def _may_touch(model: mujoco.MjModel, a: int, b: int) -> bool:
     body_a, body_b = model.geom_bodyid[a], model.geom_bodyid[b]
     if body_a == body_b or model.body_parentid[body_a] == body_b or model.body_parentid[body_b] == body_a:
         return False
-    # MuJoCo's exclude signature: (body1 + 1) << 16 | (body2 + 1)
-    signatures = {((int(x) + 1) << 16) | (int(y) + 1) for x, y in ((body_a, body_b), (body_b, body_a))}
+    # MuJoCo's exclude signature: body1 << 16 | body2 (MuJoCo 3: ids themselves; tests/controllers checks it)
+    signatures = {(int(x) << 16) | int(y) for x, y in ((body_a, body_b), (body_b, body_a))}
     return not signatures & {int(s) for s in model.exclude_signature}
 
 

@@ -1,4 +1,5 @@
-"""From a person's pose sequence to a joint trajectory ARI can perform: IK per frame, then ruckig smoothing."""
+"""From a person's pose sequence to a joint trajectory ARI can perform: IK per frame, then ruckig smoothing
+whose path keeps ARI's forearms and hands clear of its torso, head and each other."""
 
 from __future__ import annotations
 
@@ -10,11 +11,14 @@ from tqdm import tqdm
 
 from ari_twin.controllers.joint_trajectory import JointTrajectory
 from ari_twin.controllers.limits import JointLimits
+from ari_twin.controllers.self_collision import SelfCollision
+from ari_twin.controllers.trajectory import ConfigurationCheck
 from ari_twin.gesture_retarget.hands import hand_targets
 from ari_twin.gesture_retarget.ik import MATCHED_BONES, IKSettings, RetargetIK
 from ari_twin.gesture_retarget.pose_format import PoseSequence
 from ari_twin.gesture_retarget.smoothing import smooth_frames
 from ari_twin.models.ari_v1 import HAND_JOINTS
+from ari_twin.sim.robot import AriIndex, reset_to_home
 
 ARM_BONE_COLUMNS = [MATCHED_BONES.index(b) for b in (4, 5, 7, 8)]  # residual columns of the upper arms, forearms
 
@@ -65,5 +69,14 @@ def retarget(
     frames_array = np.array(frames)
     hands = hand_targets(poses)
     limits = JointLimits.for_joints(ik.limits.names + HAND_JOINTS, model)
-    trajectory = smooth_frames(np.hstack([frames_array, hands]), poses.fps, limits)
+    clear = _self_collision_check(model, limits.names)
+    trajectory = smooth_frames(np.hstack([frames_array, hands]), poses.fps, limits, configuration_check=clear)
     return RetargetResult(frames_array, hands, np.array(residuals), np.array(limited), trajectory)
+
+
+def _self_collision_check(model: mujoco.MjModel, joints: tuple[str, ...]) -> ConfigurationCheck:
+    """ARI's self-collision check for configurations of `joints`, everything else at the home pose."""
+    index = AriIndex.build(model)
+    data = mujoco.MjData(model)
+    reset_to_home(model, data, index)
+    return SelfCollision(model, data, index, joints).clear

@@ -15,7 +15,7 @@ import numpy as np
 from ari_twin.base.errors import ConfigError
 from ari_twin.controllers.joint_trajectory import JointTrajectory
 from ari_twin.controllers.limits import JointLimits
-from ari_twin.controllers.trajectory import JointTrajectoryController
+from ari_twin.controllers.trajectory import ConfigurationCheck, JointTrajectoryController
 
 SMOOTHING_RATE_HZ = 150.0
 
@@ -29,15 +29,21 @@ def frame_velocities(frames: np.ndarray, fps: float, velocity_limit: np.ndarray)
 
 
 def smooth_frames(
-    frames: np.ndarray, fps: float, limits: JointLimits, rate_hz: float = SMOOTHING_RATE_HZ
+    frames: np.ndarray,
+    fps: float,
+    limits: JointLimits,
+    rate_hz: float = SMOOTHING_RATE_HZ,
+    configuration_check: ConfigurationCheck | None = None,
 ) -> JointTrajectory:
-    """Jerk-limited trajectory through joint frames (T, J) [rad] at fps, sampled at rate_hz."""
+    """Jerk-limited trajectory through joint frames (T, J) [rad] at fps, sampled at rate_hz; with a
+    configuration check (e.g. self-collision) its whole path passes it, frames that fail it followed as
+    closely as it allows."""
     ticks = rate_hz / fps
     if abs(ticks - round(ticks)) > 1e-9 or round(ticks) < 1:
         raise ConfigError(f"smoothing rate {rate_hz} Hz must be a whole multiple of the frame rate {fps} fps")
     ticks = round(ticks)
     dt = 1.0 / rate_hz
-    controller = JointTrajectoryController(limits, dt)
+    controller = JointTrajectoryController(limits, dt, configuration_check)
     controller.reset(frames[0])
     velocities = frame_velocities(frames, fps, limits.velocity)
     q, qd, qdd = [controller.state.position], [np.zeros(len(limits.names))], [np.zeros(len(limits.names))]

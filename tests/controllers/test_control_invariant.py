@@ -102,3 +102,14 @@ def test_non_finite_entries_keep_the_last_target_and_are_counted():
     for _ in range(300):
         sample = controller.update()
     np.testing.assert_allclose(sample.position, [0.3, 0.2], atol=1e-9)
+
+
+def test_self_collision_pairs_leave_out_excluded_and_adjacent_bodies(sim):
+    from ari_twin.controllers.ari import ARM_GROUP
+    from ari_twin.controllers.self_collision import SelfCollision
+
+    check = SelfCollision(sim.model, sim.data, sim.index, ARM_GROUP)
+    pairs = {tuple(sorted(sim.model.body(sim.model.geom_bodyid[g]).name for g in pair)) for pair in check._pairs}
+    assert ("arm_left_4_link", "hand_left_2_link") not in pairs  # ari.xml <exclude>
+    assert ("arm_left_4_link", "hand_left_1_link") not in pairs  # parent and child
+    assert ("arm_left_4_link", "base_link") in pairs and ("hand_left_1_link", "hand_right_1_link") in pairs
