@@ -20,8 +20,8 @@ ARI_ENVS = {
     "gaze": "ari_twin.learning.envs.gaze:AriGazeEnv",
     "social-nav": "ari_twin.learning.envs.social_nav:AriSocialNavEnv",
 }
-register(id="AriGaze-v0", entry_point=ARI_ENVS["gaze"], max_episode_steps=200)
-register(id="AriSocialNav-v0", entry_point=ARI_ENVS["social-nav"], max_episode_steps=200)
+register(id="AriGaze-v0", entry_point=ARI_ENVS["gaze"])  # the env ends its own episodes (episode_steps)
+register(id="AriSocialNav-v0", entry_point=ARI_ENVS["social-nav"])
 
 
 def ari_env_class(name: str) -> type[TwinEnv]:

@@ -163,6 +163,9 @@ def facing_camera(camera_position: np.ndarray, landmarks: np.ndarray, head_yaw_w
     return seen
 
 
+HEATMAP_FLOOR = 1e-6  # heatmap values below this are 0
+
+
 def landmark_heatmaps(view: CameraView) -> np.ndarray:
     """(18, 7, 7) heatmaps in [0, 1] (rows: image y down, columns: x right) from landmarks viewed (N, 18)."""
     centres = -1.0 + (2 * np.arange(HEATMAP_CELLS) + 1) / HEATMAP_CELLS
@@ -173,4 +176,6 @@ def landmark_heatmaps(view: CameraView) -> np.ndarray:
     blobs = gy[..., :, None] * gx[..., None, :] * view.visible[..., None, None]  # (N, 18, 7, 7)
     if len(blobs) == 0:
         return np.zeros((len(LANDMARK_NAMES), HEATMAP_CELLS, HEATMAP_CELLS))
-    return blobs.max(axis=0)
+    heatmaps = blobs.max(axis=0)
+    # Gaussian tails far from a landmark: zero, not float32 subnormals (they slow every network layer 1.5-2x)
+    return np.where(heatmaps < HEATMAP_FLOOR, 0.0, heatmaps)

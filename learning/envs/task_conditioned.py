@@ -25,6 +25,8 @@ class TaskConditionedEnv(Protocol):
         """A flat Box (A,)."""
         ...
 
+    np_random: np.random.Generator  # gymnasium's: every world the env draws comes from it
+
     def set_task(self, task: Any) -> None:
         """Use `task` from the next step on."""
         ...

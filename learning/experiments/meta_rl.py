@@ -130,7 +130,19 @@ def infer_task(
 def meta_test(
     agent: PEARL, env: TaskConditionedEnv, tasks: list[Any], config: MetaConfig, rng: np.random.Generator
 ) -> dict:
-    """Mean return over test tasks adapted (posterior mean) and from the prior, and the collapse diagnostic."""
+    """Mean return over test tasks adapted (posterior mean) and from the prior, and the collapse diagnostic.
+
+    The env's own generator is put back afterwards: meta-tests never change the training worlds."""
+    training_worlds = env.np_random
+    try:
+        return _meta_test(agent, env, tasks, config, rng)
+    finally:
+        env.np_random = training_worlds
+
+
+def _meta_test(
+    agent: PEARL, env: TaskConditionedEnv, tasks: list[Any], config: MetaConfig, rng: np.random.Generator
+) -> dict:
     adapted, prior, means, kls = [], [], [], []
     env.reset(seed=int(rng.integers(2**31)))  # the same worlds at every meta-test
     for task in tasks:

@@ -73,6 +73,11 @@ def task_sequence(config: RacerTransferConfig, run: int) -> list[RacerTask]:
     return [RacerTask.sample(rng) for _ in range(config.tasks)]
 
 
+def episode_seed(seed: int, run: int, episode: int) -> int:
+    """The world seed of one episode: distinct for every (seed, run, episode), shared by every agent."""
+    return int(np.random.SeedSequence([seed, run, episode]).generate_state(1)[0])
+
+
 def run_agent(config: RacerTransferConfig, algorithm: str, run: int, out: Path | None = None) -> list[float]:
     """Episode returns (tasks * episodes per task,) of one agent in one run; logged to TensorBoard under out."""
     torch.set_num_threads(1)
@@ -84,7 +89,7 @@ def run_agent(config: RacerTransferConfig, algorithm: str, run: int, out: Path |
     for task in task_sequence(config, run):
         agent.start_task(task)
         for _ in range(config.steps_per_task // EPISODE_STEPS):
-            state, _ = env.reset(seed=config.seed * 100_000 + run * 1000 + episode, options={"task": task})
+            state, _ = env.reset(seed=episode_seed(config.seed, run, episode), options={"task": task})
             total, losses = 0.0, []
             for _ in range(EPISODE_STEPS):
                 action = agent.act(state)

@@ -1,8 +1,9 @@
 """PEARL (Rakelly et al. 2019) and RBF-PEARL (D6.5 section 5.1.3), on top of SAC.
 
 - Context encoder: an MLP (3 x 200) maps each transition (s, a, r, s') to a Gaussian factor
-  (mu, sigma^2); the posterior q(z | c) is their product; its KL to N(0, I), weighted by beta, joins
-  the critic loss, and the encoder learns through both.
+  (mu, sigma^2); the posterior q(z | c) is their product; its KL to N(0, I), summed over the tasks of
+  the meta-batch as in PEARL's code and weighted by beta, joins the critic loss; the encoder learns
+  through both.
 - Actor and twin critic (3 x 300) take (s, z~), with z~ = z (PEARL), an RBF layer's output
   z~_(j,i) = exp(-delta_(j,i) (z_j - c_(j,i))^2), k units per latent dimension (RBF-PEARL, centres
   and scales trainable or fixed), or a linear + ReLU layer with k d outputs (the parameter-matched
@@ -155,7 +156,7 @@ class PEARL(SoftActorCritic):
         c = self.config
         mean, variance = self.encoder(context)  # (M, d)
         z = mean + variance.sqrt() * torch.randn(mean.shape, generator=self.generator)
-        kl = 0.5 * (variance + mean**2 - 1.0 - variance.log()).sum(dim=-1).mean()
+        kl = 0.5 * (variance + mean**2 - 1.0 - variance.log()).sum()  # over the meta-batch's tasks, as PEARL
         m, b = batch["obs"].shape[:2]
         task = self.conditioning(z)[:, None, :].expand(m, b, -1).reshape(m * b, -1)
         obs = batch["obs"].reshape(m * b, -1)

@@ -31,6 +31,11 @@ class ReplayBuffer:
         self._next = (self._next + 1) % self.capacity
         self.size = min(self.size + 1, self.capacity)
 
+    def clear(self) -> None:
+        """Forget every transition: the next one is written at the start and sampling sees only new ones."""
+        self.size = 0
+        self._next = 0
+
     def sample(self, batch: int, rng: np.random.Generator) -> dict[str, np.ndarray]:
         """A batch drawn uniformly with replacement."""
         if self.size == 0:

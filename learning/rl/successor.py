@@ -120,7 +120,7 @@ class TransferAgent:
         self.networks.append(network)
         self.target = copy.deepcopy(self.networks[-1])
         self.optimizer = torch.optim.Adam(self.networks[-1].parameters(), lr=self.config.learning_rate)
-        self.buffer.size = 0
+        self.buffer.clear()
         self._set_reward(task)
 
     def _new_network(self) -> nn.Module:

@@ -124,3 +124,17 @@ def test_fast_and_physics_twins_agree_on_the_head_camera_and_follow_the_same_com
             twin.step(np.array([0.8, -0.3]), Twist(0.0, 0.0))
     np.testing.assert_allclose(fast.head_angles(), physics.head_angles(), atol=0.08)  # ruckig's acceleration limit
     np.testing.assert_allclose(fast.crowd.position, physics.crowd.position, atol=1e-3)  # the base settles by mm
+
+
+def test_the_episode_length_given_to_gym_make_is_the_one_used():
+    import gymnasium as gym
+
+    env = gym.make("AriSocialNav-v0", episode_steps=210)  # longer than the old registered TimeLimit (200)
+    env.reset(seed=0)
+    still = np.zeros(env.action_space.shape)
+    steps, terminated, truncated, info = 0, False, False, {}
+    while not (terminated or truncated):
+        _, _, terminated, truncated, info = env.step(still)
+        steps += 1
+    assert (steps, terminated, truncated) == (210, False, True)
+    assert "metrics" in info  # emitted when the episode is truncated too

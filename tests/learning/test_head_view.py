@@ -81,3 +81,17 @@ def test_head_camera_kinematics_turns_with_pan():
     _, left = camera.optical_in_base(np.pi / 4, 0.0)
     assert ahead[:, 2] @ [1.0, 0.0, 0.0] > 0.99  # optical z forward along the base's x at home
     np.testing.assert_allclose(left[:2, 2] / np.linalg.norm(left[:2, 2]), [np.cos(np.pi / 4), np.sin(np.pi / 4)])
+
+
+def test_heatmaps_hold_no_subnormal_floats():
+    from ari_twin.learning.envs.gaze import AriGazeEnv
+
+    env = AriGazeEnv()
+    env.action_space.seed(0)
+    obs, _ = env.reset(seed=3)
+    observations = [obs]
+    for _ in range(20):
+        obs, *_ = env.step(env.action_space.sample())
+        observations.append(obs)
+    values = np.abs(np.concatenate([np.ravel(o) for o in observations]).astype(np.float32))
+    assert not np.any((values > 0) & (values < np.finfo(np.float32).tiny))

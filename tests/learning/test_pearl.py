@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 import pytest
 import torch
@@ -124,3 +126,16 @@ def test_pearl_checkpoint_round_trip_and_mismatch(tmp_path):
     np.testing.assert_allclose(restored.posterior(context[0].numpy())[0], agent.posterior(context[0].numpy())[0])
     with pytest.raises(CheckpointError, match="PEARL/pearl"):
         PEARL(2, 2, PEARLConfig(conditioning="pearl", **SMALL)).load(path)
+
+
+def test_meta_tests_leave_the_training_worlds_alone():
+    from ari_twin.learning.envs.gaze import AriGazeEnv
+    from ari_twin.learning.experiments import meta_rl
+
+    config = MetaConfig(test_tasks=1, exploration_steps=5, pearl=PEARLConfig(**SMALL))
+    env = AriGazeEnv()
+    env.reset(seed=11)
+    agent = PEARL(int(np.prod(env.observation_space.shape)), 2, dataclasses.replace(config.pearl, latent=config.latent))
+    before = env.np_random.bit_generator.state
+    meta_rl.meta_test(agent, env, [env.task], config, np.random.default_rng(0))
+    assert env.np_random.bit_generator.state == before  # training resets draw the worlds they would have drawn

@@ -75,3 +75,11 @@ def test_actions_turn_the_way_they_say():
     assert np.angle(np.exp(1j * (env._heading - heading))) > 0  # left curve: counter-clockwise
     with pytest.raises(ValueError, match="0, 1 or 2"):
         env.step(3)
+
+
+def test_episode_seeds_are_distinct_across_runs_and_episodes():
+    from ari_twin.learning.experiments.racer_transfer import episode_seed
+
+    seeds = {episode_seed(0, run, episode) for run in range(10) for episode in range(37 * 40)}
+    assert len(seeds) == 10 * 37 * 40  # D6.5's 37 tasks of 40 episodes, 10 runs
+    assert episode_seed(0, 1, 2) == episode_seed(0, 1, 2) != episode_seed(1, 1, 2)

@@ -181,3 +181,18 @@ def test_checkpoint_resume_gives_the_uninterrupted_result(tmp_path, algorithm):
     run(resumed, transitions[150:])
     for a, b in zip(straight.networks[-1].parameters(), resumed.networks[-1].parameters()):
         torch.testing.assert_close(a, b)
+
+
+def test_a_new_task_samples_only_its_own_transitions():
+    # the replay buffer used to keep its write pointer across tasks, so a new task's first samples were
+    # the previous task's transitions (issue 12)
+    agent = make_agent("QL", 120, 3, 3, TransferConfig(buffer_size=500, warmup_steps=10**6), seed=0)
+    rng = np.random.default_rng(0)
+    agent.start_task(RacerTask.sample(rng))
+    for _ in range(300):
+        agent.observe(np.zeros(120, np.float32), 0, -1.0, np.zeros(120, np.float32), np.zeros(3))
+    agent.start_task(RacerTask.sample(rng))
+    for _ in range(50):
+        agent.observe(np.ones(120, np.float32), 1, 1.0, np.ones(120, np.float32), np.ones(3))
+    batch = agent.buffer.sample(1000, np.random.default_rng(1))
+    assert np.all(batch["r"] == 1.0) and np.all(batch["a"] == 1)
