@@ -117,7 +117,8 @@ def _job(args: tuple[RacerTransferConfig, str, int, Path]) -> tuple[str, int, li
 
 
 def summarise(config: RacerTransferConfig, returns: dict[str, np.ndarray]) -> dict:
-    """Mean +- standard error over runs of the average return per episode, per task and overall; t-tests."""
+    """Mean +- standard error over runs of the average return per episode, per task and overall; paired
+    t-tests between agents over runs, Holm-corrected."""
     from scipy import stats
 
     episodes = config.steps_per_task // EPISODE_STEPS
@@ -131,12 +132,26 @@ def summarise(config: RacerTransferConfig, returns: dict[str, np.ndarray]) -> di
             "per_task_mean": per_task.mean(axis=0).round(2).tolist(),
         }
     names = list(returns)
-    for i, a in enumerate(names):
-        for b in names[i + 1 :]:
-            if len(returns[a]) > 1:
-                test = stats.ttest_ind(returns[a].mean(axis=1), returns[b].mean(axis=1), equal_var=False)
-                summary["tests"][f"{a} vs {b}"] = {"t": float(test.statistic), "p": float(test.pvalue)}
+    pairs = [(a, b) for i, a in enumerate(names) for b in names[i + 1 :] if len(returns[a]) > 1]
+    for a, b in pairs:  # the agents of a run share its tasks and episode worlds: paired by run
+        difference = returns[a].mean(axis=1) - returns[b].mean(axis=1)
+        test = stats.ttest_rel(returns[a].mean(axis=1), returns[b].mean(axis=1))
+        summary["tests"][f"{a} vs {b}"] = {
+            "mean_difference": float(difference.mean()),
+            "t": float(test.statistic),
+            "p": float(test.pvalue),
+        }
+    holm_correct(summary["tests"])
     return summary
+
+
+def holm_correct(tests: dict[str, dict]) -> None:
+    """Add Holm's step-down adjusted p-value ("p_holm") to each of a family of tests (each with "p")."""
+    ordered = sorted(tests, key=lambda k: tests[k]["p"])
+    running = 0.0
+    for rank, key in enumerate(ordered):
+        running = max(running, min(1.0, (len(ordered) - rank) * tests[key]["p"]))
+        tests[key]["p_holm"] = running
 
 
 def plot(config: RacerTransferConfig, returns: dict[str, np.ndarray], path: Path) -> None:
@@ -186,7 +201,10 @@ def main() -> None:
     for name, s in summary["agents"].items():
         print(f"{name:7s} mean return per episode {s['mean_return']:.1f} ± {s['standard_error']:.1f}")
     for pair, test in summary["tests"].items():
-        print(f"{pair}: t = {test['t']:.2f}, p = {test['p']:.3g}")
+        print(
+            f"{pair}: difference {test['mean_difference']:+.1f}, paired t = {test['t']:.2f}, p = {test['p']:.3g}, "
+            f"Holm {test['p_holm']:.3g}"
+        )
 
 
 if __name__ == "__main__":
