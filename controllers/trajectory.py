@@ -27,6 +27,7 @@ _AT_REST_RAD_S = 1e-6  # slower than this counts as standing still
 _BISECTION_STEPS = 8  # the nearest feasible target is found to 1/256 of the way to the requested one
 _ACCEPTED = (ruckig.Result.Working, ruckig.Result.Finished)
 MAX_SEGMENT_S = 600.0  # longest minimum duration of a segment; longer ones are shortened to this (counted)
+MAX_CHECKED_TICKS = 1000  # a longer plan is checked at this many samples, conservatively (see _tick_positions)
 PATH_CHECK_STEP_RAD = 0.03  # planned paths are checked for self-collision at least this finely
 
 ConfigurationCheck = Callable[[np.ndarray], bool]  # configurations (N, J) [rad] -> all acceptable?
@@ -223,13 +224,12 @@ class JointTrajectoryController:
         trajectory = ruckig.Trajectory(len(self.names))
         if not _planned(self._otg, inp, trajectory):
             return None
-        positions = self._tick_positions(trajectory)
-        if not self._inside(positions, self.limits.lower, self.limits.upper).all() or not self._path_passes(positions):
+        if not self._safe(trajectory, self.limits.lower, self.limits.upper).all():
             return None
         if velocity.any():  # it ends moving: the stop that follows must be safe too
             end = trajectory.at_time(trajectory.duration)
             stop = self._stop_trajectory(np.array(end[0]), np.array(end[1]), np.array(end[2]))
-            if stop is None or not self._safe(self._tick_positions(stop), self.limits.lower, self.limits.upper).all():
+            if stop is None or not self._safe(stop, self.limits.lower, self.limits.upper).all():
                 return None
         return trajectory
 
@@ -285,18 +285,31 @@ class JointTrajectoryController:
         stop = self._stop_trajectory(state.position, state.velocity, state.acceleration)
         if stop is None:
             return np.zeros(len(self.names), dtype=bool)
-        return self._safe(self._tick_positions(stop), lower, upper)
+        return self._safe(stop, lower, upper)
 
-    def _safe(self, positions: np.ndarray, lower: np.ndarray, upper: np.ndarray) -> np.ndarray:
-        """Per joint (J,): positions (K, J) inside [lower, upper]; all False if they fail the configuration check."""
-        inside = self._inside(positions, lower, upper)
+    def _safe(self, trajectory: ruckig.Trajectory, lower: np.ndarray, upper: np.ndarray) -> np.ndarray:
+        """Per joint (J,): the trajectory's reference stays inside [lower, upper]; all False if its path fails
+        the configuration check."""
+        positions, reach = self._tick_positions(trajectory)
+        inside = self._inside(positions, lower + reach, upper - reach)
         return inside if self._path_passes(positions) else np.zeros_like(inside)
 
-    def _tick_positions(self, trajectory: ruckig.Trajectory) -> np.ndarray:
-        """The trajectory's positions (K, J) at every control tick from its start (k dt) and at its end:
-        what the reference will be. (ruckig's community `position_extrema` can be wrong, ruckig issue #215.)"""
-        times = np.append(np.arange(0.0, trajectory.duration, self.dt_s), trajectory.duration)
-        return np.array([trajectory.at_time(t)[0] for t in times])
+    def _tick_positions(self, trajectory: ruckig.Trajectory) -> tuple[np.ndarray, np.ndarray]:
+        """The trajectory's positions (K, J) at every control tick from its start (k dt) and at its end (what
+        the reference will be), and how far (J,) [rad] the reference may stray from them: 0. (ruckig's
+        community `position_extrema` can be wrong, ruckig issue #215.)
+
+        A plan longer than MAX_CHECKED_TICKS ticks is sampled MAX_CHECKED_TICKS times evenly instead; the
+        reference then strays at most half a sampling interval at full speed from the samples.
+        """
+        duration = trajectory.duration
+        if duration <= MAX_CHECKED_TICKS * self.dt_s:
+            times = np.append(np.arange(0.0, duration, self.dt_s), duration)
+            reach = np.zeros(len(self.names))
+        else:
+            times = np.linspace(0.0, duration, MAX_CHECKED_TICKS + 1)
+            reach = self._max_velocity * (times[1] - times[0]) / 2
+        return np.array([trajectory.at_time(t)[0] for t in times]), reach
 
     def _path_passes(self, positions: np.ndarray) -> bool:
         """Whether the configuration check accepts positions (K, J) along a path, its first and last and one

@@ -10,12 +10,18 @@ from pathlib import Path
 import mujoco
 import pytest
 import yaml
+from hypothesis import settings
 
 from ari_twin.models import ARI_XML, SCENE_XML
 from ari_twin.sim.robot import load_model
 from ari_twin.sim.simulation import Simulation
 
 SHARED_ARI = Path(__file__).resolve().parents[1].parent / "shared" / "ari"
+# Property tests draw the same examples on every run and machine (CI never meets a new example by chance);
+# exploring more is `pytest --hypothesis-seed=N` with this profile swapped for a random one.
+settings.register_profile("repeatable", derandomize=True, database=None)
+settings.load_profile("repeatable")
+
 FIXTURES = Path(__file__).resolve().parent / "fixtures"
 
 
