@@ -62,7 +62,7 @@ class JointTrajectoryController:
 
     With `configuration_check` (e.g. controllers.self_collision.SelfCollision.clear) every plan, and
     every stop, is also sampled every PATH_CHECK_STEP_RAD of the largest joint's travel and must pass it
-    (unless the reference already fails it where it stands).
+    (a reference that fails it where it stands may only take paths that get out and stay out).
     """
 
     def __init__(self, limits: JointLimits, dt_s: float, configuration_check: ConfigurationCheck | None = None) -> None:
@@ -312,16 +312,24 @@ class JointTrajectoryController:
         return np.array([trajectory.at_time(t)[0] for t in times]), reach
 
     def _path_passes(self, positions: np.ndarray) -> bool:
-        """Whether the configuration check accepts positions (K, J) along a path, its first and last and one
-        every PATH_CHECK_STEP_RAD of the largest joint's travel between (True without a check, or if the
-        reference already fails it where it stands: no path is worse than standing there)."""
-        if self.configuration_check is None or not self.configuration_check(self._state.position):
+        """Whether the configuration check accepts a path (K, J), checked at its start, its end and one
+        sample every PATH_CHECK_STEP_RAD of the largest joint's travel between: every sample must pass, or, for a
+        path that starts where the check fails (e.g. after a reset into contact), every sample from the first
+        that passes, which must exist (the path gets out and stays out). True without a check."""
+        check = self.configuration_check
+        if check is None:
             return True
         travel = np.concatenate([[0.0], np.cumsum(np.abs(np.diff(positions, axis=0)).max(axis=1))])
         step = np.floor(travel / PATH_CHECK_STEP_RAD)
         picked = np.flatnonzero(np.diff(step, prepend=-1.0, append=step[-1] + 1) > 0)  # first of each step, the end
         picked = np.unique(np.append(picked[picked < len(positions)], len(positions) - 1))
-        return self.configuration_check(positions[picked])
+        out = False
+        for k in picked:
+            passes = check(positions[k])
+            if out and not passes:
+                return False
+            out = out or passes
+        return out
 
     @staticmethod
     def _inside(positions: np.ndarray, lower: np.ndarray, upper: np.ndarray) -> np.ndarray:
