@@ -74,7 +74,7 @@ def physics_during_motion() -> tuple[float, float]:
 def ruckig_cycle() -> tuple[float, float]:
     """Time per 10-DoF control cycle [us]: (following a plan, replanning every cycle).
 
-    Replanning goes through set_position_target, which also checks the plan's extrema and the
+    Replanning goes through set_position_target, which also samples the plan at every tick and the
     stop from the target against the limits: the whole safe path, not ruckig alone.
     """
     joints = ari_v1.ARM_LEFT_JOINTS + ari_v1.ARM_RIGHT_JOINTS + ari_v1.HEAD_JOINTS

@@ -4,10 +4,10 @@ The invariant, held at every control period: the reference (position, velocity, 
 brake to rest inside the joint's position limits within its velocity, acceleration and jerk limits.
 ruckig's community edition does not enforce position limits and may overshoot when replanning, so
 every plan is sampled at the control ticks and checked before it is used (its `position_extrema` can be
-wrong: ruckig issue #215); a command whose plan would break the
-invariant is replaced by the nearest feasible one (counted in `clamped_targets`), and non-finite
-entries keep the last valid value (counted in `ignored_values`). Intermediate waypoints are never
-used (they call a cloud service).
+wrong: ruckig issue #215); a command whose plan would break the invariant is replaced by the nearest
+feasible one, or ignored while the motion under way goes on (counted in `clamped_targets`), and
+non-finite entries keep the last valid value (counted in `ignored_values`). Intermediate waypoints are
+never used (they call a cloud service).
 """
 
 from __future__ import annotations
@@ -22,7 +22,7 @@ from ari_twin.base.errors import ConfigError
 from ari_twin.controllers.limits import JointLimits
 from ari_twin.models.ari_v1 import TRAJECTORY_VELOCITY_FRACTION
 
-_EXTREMA_TOLERANCE_RAD = 1e-9  # round-off in ruckig's sampled positions
+_ROUND_OFF_RAD = 1e-9  # allowed past a limit in ruckig's sampled positions
 _AT_REST_RAD_S = 1e-6  # slower than this counts as standing still
 _BISECTION_STEPS = 8  # the nearest feasible target is found to 1/256 of the way to the requested one
 _ACCEPTED = (ruckig.Result.Working, ruckig.Result.Finished)
@@ -334,7 +334,7 @@ class JointTrajectoryController:
     @staticmethod
     def _inside(positions: np.ndarray, lower: np.ndarray, upper: np.ndarray) -> np.ndarray:
         """Per joint (J,): do positions (K, J) stay inside [lower, upper] (to round-off)?"""
-        tol = _EXTREMA_TOLERANCE_RAD
+        tol = _ROUND_OFF_RAD
         return np.all((positions >= lower - tol) & (positions <= upper + tol), axis=0)
 
     def _stop_trajectory(self, q: np.ndarray, qd: np.ndarray, qdd: np.ndarray) -> ruckig.Trajectory | None:

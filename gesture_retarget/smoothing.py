@@ -5,7 +5,8 @@ a whole multiple of the 2 ms physics step divides 1/15 s; the twin plays the res
 control rate by interpolation.) At each frame the generator is given the next frame as target, with
 the central-difference velocity there, to be reached one frame period later; if the limits make that
 impossible the trajectory lags and catches up, never exceeding a limit. Position limits are enforced
-by the trajectory controller (controllers.trajectory) (soft-limit clamp, checked plan extrema and stops).
+by the trajectory controller (controllers.trajectory): soft-limit clamp, every plan and stop checked at every tick,
+and with self-collision checked along the path (gesture_retarget.retarget).
 """
 
 from __future__ import annotations
