@@ -1,10 +1,15 @@
-"""gymnasium environments of the learning core; importing this package registers their ids."""
+"""gymnasium environments of the learning core; importing this package registers their ids.
+
+Their task is changed by `set_task(env, task)` (through any gymnasium wrappers) or by
+`env.reset(options={"task": task})`.
+"""
 
 from __future__ import annotations
 
 import importlib
 from typing import TYPE_CHECKING, Any
 
+import gymnasium as gym
 from gymnasium.envs.registration import register
 
 from ari_twin.base.errors import ConfigError
@@ -35,3 +40,8 @@ def ari_env_class(name: str) -> type[TwinEnv]:
 def make_ari_env(name: str, **options: Any) -> TwinEnv:
     """The unwrapped ARI environment `name`; options override its config fields."""
     return ari_env_class(name)(**options)
+
+
+def set_task(env: gym.Env, task: Any) -> None:
+    """Give `task` to a task-conditioned env, however many gymnasium wrappers are around it."""
+    env.get_wrapper_attr("set_task")(task)

@@ -12,12 +12,16 @@ ARI stands at (14, 5) facing the reception room; 5 people walk, gather in conver
   R_vis = sum over people whose face is in view of 2 - exp(-t_p), t_p [s] since last seen (inf if never);
   R_aud = 0 if nobody speaks, -0.5 if all speakers are out of view, else 2 |speakers in view|;
   R_mov = -16 |a|. The task (a convex or random-MLP combination) turns them into the reward.
+Scene variants (`GazeConfig.scene`): "ari" (default) is ARI's real head camera, 80 x 64.4 deg, which sees
+0.70 x 0.62 of the 2 x 1 scene; "d6.5" is the deliverable's camera, 0.4 x 0.3 of the scene, with t_p
+counted in frames (steps) as D6.5 does, so that a person kept in view earns 2 - exp(-1) = 1.63 a step
+(1.18 with t_p in seconds).
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, Literal
 
 import cv2
 import gymnasium as gym
@@ -41,6 +45,7 @@ from ari_twin.sim.people.avatar import LANDMARK_NAMES
 from ari_twin.sim.world import WorldConfig
 
 COMPONENTS = ("vis", "aud", "mov")
+D65_FOV_SCENE = (0.4, 0.3)  # D6.5: the head camera's field of view in the 2 x 1 normalised scene
 MOVEMENT_GAIN = 16.0  # K_mov of eq. 5.25
 _EARS = [LANDMARK_NAMES.index("right_ear"), LANDMARK_NAMES.index("left_ear")]
 _NOSE = LANDMARK_NAMES.index("nose")
@@ -53,6 +58,13 @@ class GazeConfig(TwinEnvConfig):
     """The gaze environment: TwinEnvConfig's fields and the conversation groups."""
 
     groups: int = 2  # conversation groups at the start (speech happens in groups)
+    scene: Literal["ari", "d6.5"] = "ari"  # ARI's real head camera, or D6.5's field of view with t_p in frames
+
+    def gaze_scene(self) -> GazeScene:
+        """The head's reach and the camera's field of view of this variant."""
+        if self.scene == "d6.5":
+            return GazeScene.with_fov_fraction(D65_FOV_SCENE[0] / 2, D65_FOV_SCENE[1])
+        return GazeScene()
 
     def world(self) -> WorldConfig:
         """The world both fidelities build: the reception scenario, ARI at (14, 5) facing the room."""
@@ -66,10 +78,11 @@ class GazeConfig(TwinEnvConfig):
 
 
 def gaze_reward_components(
-    faces_in_view: np.ndarray, speaking: np.ndarray, since_seen_s: np.ndarray, action: np.ndarray
+    faces_in_view: np.ndarray, speaking: np.ndarray, since_seen: np.ndarray, action: np.ndarray
 ) -> np.ndarray:
-    """(R_vis, R_aud, R_mov) from per-person flags (N,), time since each was last seen (N,) [s], action (2,)."""
-    r_vis = float(np.sum(2.0 - np.exp(-since_seen_s[faces_in_view])))
+    """(R_vis, R_aud, R_mov) from per-person flags (N,), time since each was last seen (N,) [s, or steps in the
+    d6.5 scene], action (2,)."""
+    r_vis = float(np.sum(2.0 - np.exp(-since_seen[faces_in_view])))
     heard_in_view = int(np.sum(speaking & faces_in_view))
     r_aud = 0.0 if not speaking.any() else (2.0 * heard_in_view if heard_in_view else -0.5)
     r_mov = -MOVEMENT_GAIN * float(np.hypot(*action))
@@ -93,7 +106,7 @@ class AriGazeEnv(TwinEnv):
 
     def __init__(self, config: GazeConfig | None = None, task: Task | None = None, **options: Any) -> None:
         super().__init__(config or GazeConfig(), task, options)
-        self.scene = GazeScene()
+        self.scene = self.config.gaze_scene()
         self._sound = self.scene.sound_map_config()
         self._sound.validate()
         size = HEATMAP_SIZE + SOUND_SIZE + 2
@@ -120,7 +133,7 @@ class AriGazeEnv(TwinEnv):
             raise ValueError(f"AriGaze-v0 action must be 2 finite numbers (pan, tilt rates), got {action!r}")
         self.twin.step(a * self.scene.max_step_rad / self.config.step_s, Twist(0.0, 0.0))
         truncated = self._tick()
-        now = self._steps * self.config.step_s
+        now = self._steps * (1.0 if self.config.scene == "d6.5" else self.config.step_s)  # t_p's clock
         obs, faces_in_view = self._observe()
         speaking = self.twin.crowd.speaking.copy()
         components = gaze_reward_components(faces_in_view, speaking, now - self._last_seen_s, a)
@@ -131,7 +144,12 @@ class AriGazeEnv(TwinEnv):
             "speakers": int(speaking.sum()),
             "speakers_in_view": int((speaking & faces_in_view).sum()),
         }
-        return obs, self.task(components), False, truncated, info
+        return obs, self.reward(components), False, truncated, info
+
+    def component_ranges(self) -> np.ndarray:
+        """(3, 2): R_vis in [0, 2 N], R_aud in [-0.5, 2 N], R_mov in [-16 sqrt(2), 0] for N people."""
+        n = self.config.num_people
+        return np.array([[0.0, 2.0 * n], [-0.5, 2.0 * n], [-MOVEMENT_GAIN * np.sqrt(2.0), 0.0]])
 
     def _observe(self) -> tuple[np.ndarray, np.ndarray]:
         """The observation (996,) and which people's faces are in view (N,)."""

@@ -47,6 +47,16 @@ class GazeScene:
     horizontal_fov_rad: float = HEAD_CAMERA_HORIZONTAL_FOV_RAD
     vertical_fov_rad: float = float(np.radians(HEAD_CAMERA_VERTICAL_FOV_DEG))
 
+    @classmethod
+    def with_fov_fraction(cls, horizontal: float, vertical: float) -> GazeScene:
+        """ARI's head reach with a camera that sees `horizontal` of the scene's width and `vertical` of its
+        height (fractions in (0, 1)): fov = f / (1 - f) x the joint range."""
+        pan, tilt = cls.pan_range_rad, cls.tilt_range_rad
+        return cls(
+            horizontal_fov_rad=horizontal / (1 - horizontal) * (pan[1] - pan[0]),
+            vertical_fov_rad=vertical / (1 - vertical) * (tilt[1] - tilt[0]),
+        )
+
     @property
     def azimuth_range_rad(self) -> tuple[float, float]:
         """Azimuths the camera can see, relative to ARI's heading (left positive)."""

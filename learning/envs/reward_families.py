@@ -40,6 +40,10 @@ class ConvexTask:
         """The reward of one step's components (C,)."""
         return float(np.dot(self.weights, components))
 
+    def rewards(self, components: np.ndarray) -> np.ndarray:
+        """The rewards (T,) of many steps' components (T, C)."""
+        return np.asarray(components, float) @ np.asarray(self.weights)
+
     def to_dict(self) -> dict:
         """A JSON-ready description."""
         return {"family": "convex", "weights": list(self.weights)}
@@ -54,12 +58,17 @@ class MLPTask:
     sigmoid: tuple[bool, ...]  # per hidden layer; the output layer is linear
 
     def __call__(self, components: np.ndarray) -> float:
+        """The reward of one step's components (C,)."""
+        return float(self.rewards(np.asarray(components, float)[None])[0])
+
+    def rewards(self, components: np.ndarray) -> np.ndarray:
+        """The rewards (T,) of many steps' components (T, C)."""
         x = np.asarray(components, float)
         for layer, (w, b) in enumerate(zip(self.weights, self.biases)):
-            x = np.asarray(w) @ x + np.asarray(b)
+            x = x @ np.asarray(w).T + np.asarray(b)
             if layer < len(self.sigmoid) and self.sigmoid[layer]:
                 x = 1.0 / (1.0 + np.exp(-x))
-        return float(x[0])
+        return x[:, 0]
 
     def to_dict(self) -> dict:
         return {
@@ -71,6 +80,14 @@ class MLPTask:
 
 
 Task = ConvexTask | MLPTask
+
+
+def scale_components(components: np.ndarray, ranges: np.ndarray | None) -> np.ndarray:
+    """Components (..., C) scaled to [0, 1] by their ranges (C, 2) (low, high); unchanged if ranges is None."""
+    if ranges is None:
+        return np.asarray(components, float)
+    low, high = np.asarray(ranges, float).T
+    return (np.asarray(components, float) - low) / (high - low)
 
 
 def sample_convex_task(rng: np.random.Generator, components: int) -> ConvexTask:

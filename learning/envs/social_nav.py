@@ -126,7 +126,12 @@ class AriSocialNavEnv(TwinEnv):
         info: dict = {"reward_components": dict(zip(COMPONENTS, components.tolist()))}
         if truncated:
             info["metrics"] = self.recorder.metrics()
-        return self._observe(), self.task(components), False, truncated, info
+        return self._observe(), self.reward(components), False, truncated, info
+
+    def component_ranges(self) -> np.ndarray:
+        """(5, 2): R_g, R_c, R_s, R_a in [-1, 1] ([-1, 0] for R_c), R_v in [-exp(v_max), 0]."""
+        r_v_low = -np.exp(BASE_LINEAR_VELOCITY_MAX_M_S)
+        return np.array([[-1.0, 1.0], [-1.0, 0.0], [-1.0, 1.0], [-1.0, 1.0], [r_v_low, 0.0]])
 
     def _observe(self) -> np.ndarray:
         crowd, twin = self.twin.crowd, self.twin

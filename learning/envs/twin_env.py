@@ -10,7 +10,7 @@ import gymnasium as gym
 import numpy as np
 
 from ari_twin.base.errors import ConfigError
-from ari_twin.learning.envs.reward_families import Family, Task, sample_tasks
+from ari_twin.learning.envs.reward_families import Family, Task, sample_tasks, scale_components
 from ari_twin.learning.envs.twin import Fidelity, PhysicsTwin, Twin, make_twin
 from ari_twin.sim.world import World, WorldConfig
 
@@ -26,6 +26,7 @@ class TwinEnvConfig:
     num_people: int = 5
     people_dt_s: float = 0.2  # the crowd's integration step, a whole divisor of step_s
     world_seed: int = 0  # who the people are (heights, builds, colours)
+    normalised_components: bool = False  # the task sees each component scaled to [0, 1] by its range
 
     def world(self) -> WorldConfig:
         """The world both fidelities build."""
@@ -48,6 +49,18 @@ class TwinEnv(gym.Env):
     def set_task(self, task: Task) -> None:
         """Use `task` to combine the reward components from the next step on."""
         self.task = task
+
+    def component_ranges(self) -> np.ndarray:
+        """(C, 2): the lowest and highest value each reward component can take."""
+        raise NotImplementedError
+
+    def reward(self, components: np.ndarray) -> float:
+        """The task's reward of one step's components (C,), scaled to [0, 1] first if `normalised_components`."""
+        return self.task(scale_components(components, self.task_input_ranges()))
+
+    def task_input_ranges(self) -> np.ndarray | None:
+        """The ranges (C, 2) the task's inputs are scaled by, or None when it sees the raw components."""
+        return self.component_ranges() if self.config.normalised_components else None
 
     @property
     def physics_world(self) -> World:

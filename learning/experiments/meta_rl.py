@@ -16,15 +16,18 @@ from __future__ import annotations
 
 import dataclasses
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
 
-import gymnasium as gym
 import numpy as np
 import torch
 from tqdm import tqdm
 
 from ari_twin.learning.envs.task_conditioned import TaskConditionedEnv
+from ari_twin.learning.evaluation.episodes import run_episode, world_seeds
+from ari_twin.learning.evaluation.policies import LatentPolicy, adapt
+from ari_twin.learning.experiments.rollouts import action_scale, rollout, transition_vector
 from ari_twin.learning.experiments.tensorboard import log_scalars
 from ari_twin.learning.rl.pearl import PEARL, PEARLConfig
 from ari_twin.learning.rl.replay import ReplayBuffer
@@ -58,6 +61,10 @@ class MetaConfig:
     """Meta-test exploration steps with z from the prior (D6.5: 200)."""
     eval_every: int = 10
     """Iterations between meta-tests."""
+    evaluation_worlds: int = 5
+    """Common evaluation worlds per test task of the final meta-test (and of SAC-200)."""
+    curve_worlds: int = 1
+    """Common evaluation worlds per test task of the meta-tests along the training curve."""
     replay_capacity: int = 10_000
     """Transitions kept per training task."""
     latent: int = 5
@@ -89,72 +96,31 @@ class MetaConfig:
         self.pearl.validate()
 
 
-def transition_vector(obs: np.ndarray, action: np.ndarray, reward: float, next_obs: np.ndarray) -> np.ndarray:
-    """One context row (s, a, r, s'), (2 S + A + 1,) float32."""
-    return np.concatenate([obs, action, [reward], next_obs]).astype(np.float32)
-
-
-def _scale(env: TaskConditionedEnv) -> np.ndarray:
-    """The action bound (A,) that maps the agent's [-1, 1] onto the env's Box."""
-    space = env.action_space
-    if not isinstance(space, gym.spaces.Box):
-        raise TypeError(f"meta-RL needs a Box action space, got {space}")
-    return np.asarray(space.high, float)
-
-
-def rollout(agent: PEARL, env: TaskConditionedEnv, z: np.ndarray, deterministic: bool = False) -> list[tuple]:
-    """One episode with a fixed z: list of (obs, action in [-1, 1], reward, next_obs, done)."""
-    obs, _ = env.reset()
-    steps = []
-    scale = _scale(env)
-    while True:
-        action = agent.act(obs, z, deterministic)
-        next_obs, reward, terminated, truncated, _ = env.step(scale * action)
-        steps.append((obs, action, float(reward), next_obs, float(terminated)))
-        obs = next_obs
-        if terminated or truncated:
-            return steps
-
-
-def infer_task(
-    agent: PEARL, env: TaskConditionedEnv, steps: int, rng: np.random.Generator
-) -> tuple[np.ndarray, np.ndarray]:
-    """Explore `steps` steps with z from the prior (a new z each episode); the posterior (mean, variance) (d,)."""
-    context: list[np.ndarray] = []
-    while len(context) < steps:
-        for obs, action, reward, next_obs, _ in rollout(agent, env, agent.prior_sample(rng)):
-            context.append(transition_vector(obs, action, reward, next_obs))
-    return agent.posterior(np.array(context[:steps]))
-
-
 def meta_test(
-    agent: PEARL, env: TaskConditionedEnv, tasks: list[Any], config: MetaConfig, rng: np.random.Generator
+    agent: PEARL, env: TaskConditionedEnv, tasks: list[Any], config: MetaConfig, seed: int, worlds: int
 ) -> dict:
-    """Mean return over test tasks adapted (posterior mean) and from the prior, and the collapse diagnostic.
+    """D6.5's meta-test on common worlds: on each test task k adapt on exploration world k, then score the
+    adapted policy and the same policy with z = 0 (the prior's mean) on the first `worlds` evaluation worlds.
 
-    The env's own generator is put back afterwards: meta-tests never change the training worlds."""
-    training_worlds = env.np_random
-    try:
-        return _meta_test(agent, env, tasks, config, rng)
-    finally:
-        env.np_random = training_worlds
-
-
-def _meta_test(
-    agent: PEARL, env: TaskConditionedEnv, tasks: list[Any], config: MetaConfig, rng: np.random.Generator
-) -> dict:
+    Returns returns (tasks, worlds) adapted and prior, their means, the posterior means (tasks, d) and
+    per latent dimension their spread across tasks and the mean KL of the posterior to the prior. The
+    env's own generator is put back afterwards: meta-tests never change the training worlds."""
+    seeds = world_seeds("evaluation", worlds)
     adapted, prior, means, kls = [], [], [], []
-    env.reset(seed=int(rng.integers(2**31)))  # the same worlds at every meta-test
-    for task in tasks:
+    unadapted = LatentPolicy(agent, np.zeros(agent.latent), action_scale(env))
+    for k, task in enumerate(tasks):
         env.set_task(task)
-        mean, variance = infer_task(agent, env, config.exploration_steps, rng)
-        means.append(mean)
-        kls.append(0.5 * (variance + mean**2 - 1.0 - np.log(variance)))
-        adapted.append(sum(step[2] for step in rollout(agent, env, mean, deterministic=True)))
-        prior.append(sum(step[2] for step in rollout(agent, env, agent.prior_sample(rng), deterministic=True)))
+        policy, variance = adapt(agent, env, config.exploration_steps, k, seed)
+        means.append(policy.z.astype(float))
+        kls.append(0.5 * (variance + policy.z**2 - 1.0 - np.log(variance)))
+        adapted.append([run_episode(env, policy, s).total for s in seeds])
+        prior.append([run_episode(env, unadapted, s).total for s in seeds])
     return {
         "adapted_return": float(np.mean(adapted)),
         "prior_return": float(np.mean(prior)),
+        "adapted": adapted,
+        "prior": prior,
+        "posterior_means": np.array(means).tolist(),
         "posterior_mean_spread": np.std(means, axis=0).tolist(),  # per latent dimension
         "kl_to_prior": np.mean(kls, axis=0).tolist(),
     }
@@ -207,32 +173,52 @@ def meta_train(
         training.update(alpha=agent.alpha, env_steps_per_s=env_steps / (time.perf_counter() - start))
         log_scalars(writer, "train", training, env_steps)
         if (iteration + 1) % config.eval_every == 0 or iteration + 1 == config.iterations:
-            metrics = meta_test(agent, env, test_tasks, config, np.random.default_rng(seed + 7))
+            final = iteration + 1 == config.iterations
+            worlds = config.evaluation_worlds if final else config.curve_worlds
+            metrics = {**meta_test(agent, env, test_tasks, config, seed, worlds), "updates": agent.updates}
             curve.append((iteration + 1, env_steps, metrics))
             returns = {key: metrics[key] for key in ("adapted_return", "prior_return")}
             log_scalars(writer, "meta_test", returns, env_steps)
     return {"curve": curve, "final": curve[-1][2], "agent": agent}
 
 
-def sac_200(config: MetaConfig, env: TaskConditionedEnv, tasks: list[Any], seed: int) -> list[float]:
-    """D6.5's SAC-200 baseline: per task a fresh SAC trained only on `exploration_steps` transitions
-    (random actions), with many gradient steps per observation; the return of one episode per task."""
+class SACPolicy:
+    """A SAC agent acting deterministically on observations (S,), optionally extended by a fixed task input."""
+
+    def __init__(self, agent: SAC, scale: np.ndarray, task_input: np.ndarray | None = None) -> None:
+        self.agent, self.scale = agent, scale
+        self.task_input = np.zeros(0, np.float32) if task_input is None else np.asarray(task_input, np.float32)
+
+    def reset(self, seed: int) -> None:
+        """Nothing to reset."""
+
+    def __call__(self, obs: np.ndarray) -> np.ndarray:
+        return self.scale * self.agent.act(np.concatenate([obs, self.task_input]), deterministic=True)
+
+
+def _transitions(obs_size: int, action_size: int, capacity: int) -> ReplayBuffer:
+    shapes = {"obs": (obs_size,), "action": (action_size,), "reward": (), "next_obs": (obs_size,), "done": ()}
+    return ReplayBuffer(capacity, shapes)
+
+
+def sac_200(config: MetaConfig, env: TaskConditionedEnv, tasks: list[Any], seed: int) -> list[list[float]]:
+    """D6.5's SAC-200 baseline: per test task k a fresh SAC trained only on `exploration_steps` transitions
+    (random actions, on exploration world k, as PEARL explores), with many gradient steps per observation;
+    returns (tasks, evaluation_worlds) on the common evaluation worlds."""
     torch.set_num_threads(1)
-    rng = np.random.default_rng(seed)
-    env.reset(seed=seed)
+    rng = np.random.default_rng([seed, 200])
     obs_size, action_size = box_size(env.observation_space), box_size(env.action_space)
-    scale = _scale(env)
+    scale = action_scale(env)
     reward_scale = config.pearl.reward_scale
+    seeds = world_seeds("evaluation", config.evaluation_worlds)
+    saved = env.np_random
     returns = []
-    for task in tasks:
+    for k, task in enumerate(tasks):
         env.set_task(task)
         sac_config = SACConfig(hidden=config.pearl.hidden, batch_size=config.batch_size)
         agent = SAC(obs_size, action_size, sac_config, seed=seed)
-        buffer = ReplayBuffer(
-            config.exploration_steps,
-            {"obs": (obs_size,), "action": (action_size,), "reward": (), "next_obs": (obs_size,), "done": ()},
-        )
-        obs, _ = env.reset()
+        buffer = _transitions(obs_size, action_size, config.exploration_steps)
+        obs, _ = env.reset(seed=world_seeds("exploration", 1, base=k)[0])
         for _ in range(config.exploration_steps):
             action = rng.uniform(-1, 1, action_size)
             next_obs, reward, terminated, truncated, _ = env.step(scale * action)
@@ -240,13 +226,66 @@ def sac_200(config: MetaConfig, env: TaskConditionedEnv, tasks: list[Any], seed:
                 obs=obs, action=action, reward=reward_scale * float(reward), next_obs=next_obs, done=float(terminated)
             )
             obs = env.reset()[0] if terminated or truncated else next_obs
+        env.np_random = saved
         for _ in range(config.exploration_steps * config.sac_200_updates_per_observation):
             agent.update(buffer.sample(config.batch_size, rng))
-        obs, _ = env.reset()
-        total, done = 0.0, False
-        while not done:
-            obs, reward, terminated, truncated, _ = env.step(scale * agent.act(obs, deterministic=True))
-            total += float(reward)
-            done = terminated or truncated
-        returns.append(total)
+        returns.append([run_episode(env, SACPolicy(agent, scale), s).total for s in seeds])
     return returns
+
+
+def oracle_train(
+    config: MetaConfig,
+    env: TaskConditionedEnv,
+    train_tasks: list[Any],
+    test_tasks: list[Any],
+    describe: Callable[[Any], np.ndarray],
+    seed: int,
+    writer: Any = None,
+) -> dict:
+    """The task-conditioned oracle: one SAC that sees the true task (`describe(task)`, (D,)) beside the
+    observation, trained on the meta-training tasks with PEARL's budget (episodes per iteration, gradient
+    steps, transitions per step = meta_batch x batch_size); scored on the test tasks on the common
+    evaluation worlds. Returns its curve [(iteration, env steps, metrics)] and final metrics."""
+    torch.set_num_threads(1)
+    rng = np.random.default_rng([seed, 0x0AC1E])
+    env.reset(seed=seed)
+    check_spaces("SAC", env.observation_space, env.action_space)
+    obs_size, action_size = box_size(env.observation_space), box_size(env.action_space)
+    inputs = {id(t): describe(t).astype(np.float32) for t in [*train_tasks, *test_tasks]}
+    size = obs_size + len(next(iter(inputs.values())))
+    sac_config = SACConfig(hidden=config.pearl.hidden, batch_size=config.batch_size * config.meta_batch)
+    agent = SAC(size, action_size, sac_config, seed=seed)
+    buffer = _transitions(size, action_size, config.replay_capacity * len(train_tasks))
+    scale = action_scale(env)
+    curve, env_steps = [], 0
+    for iteration in tqdm(range(config.iterations), desc=f"oracle seed {seed}", leave=False):
+        for task in rng.choice(len(train_tasks), config.tasks_per_iteration, replace=False):
+            env.set_task(train_tasks[task])
+            task_input = inputs[id(train_tasks[task])]
+            for _ in range(2):  # as many episodes as PEARL collects per task (prior z, posterior z)
+                obs, _ = env.reset()
+                done = False
+                while not done:
+                    x = np.concatenate([obs, task_input])
+                    action = agent.act(x)
+                    obs, reward, terminated, truncated, _ = env.step(scale * action)
+                    x_next = np.concatenate([obs, task_input])
+                    reward = config.pearl.reward_scale * float(reward)
+                    buffer.add(obs=x, action=action, reward=reward, next_obs=x_next, done=float(terminated))
+                    done, env_steps = terminated or truncated, env_steps + 1
+        losses = [agent.update(buffer.sample(sac_config.batch_size, rng)) for _ in range(config.gradient_steps)]
+        log_scalars(writer, "train", {k: float(np.mean([step[k] for step in losses])) for k in losses[0]}, env_steps)
+        if (iteration + 1) % config.eval_every == 0 or iteration + 1 == config.iterations:
+            final = iteration + 1 == config.iterations
+            seeds = world_seeds("evaluation", config.evaluation_worlds if final else config.curve_worlds)
+            returns = []
+            for task in test_tasks:
+                env.set_task(task)
+                policy = SACPolicy(agent, scale, inputs[id(task)])
+                returns.append([run_episode(env, policy, s).total for s in seeds])
+            mean_return = float(np.mean(returns))
+            curve.append(
+                (iteration + 1, env_steps, {"returns": returns, "mean_return": mean_return, "updates": agent.updates})
+            )
+            log_scalars(writer, "meta_test", {"oracle_return": mean_return}, env_steps)
+    return {"curve": curve, "final": curve[-1][2]}

@@ -1,14 +1,21 @@
-"""D6.5's meta-RL reward-family experiments on the twin: PEARL (parameter-matched) vs RBF-PEARL vs SAC-200.
+"""D6.5's meta-RL reward-family experiments on the twin: RBF-PEARL vs PEARL (parameter-matched) vs SAC-200,
+beside a task-conditioned oracle and the scripted references, all on common worlds.
 
-Run: `python -m ari_twin.learning.experiments.meta_social [--config results/meta_social/config.json] [--experiments
-gaze-convex,gaze-mlp,nav-convex] [--meta.iterations N --meta.seeds 0,1,2] [--out results/meta_social]`.
-Experiments (D6.5 section 5.1.3): gaze control with convex and random-MLP reward families (latent d = 3,
-k = 9 RBF units) and social navigation with convex families (d = 5, k = 5); meta-training tasks and
-meta-test tasks are drawn from fixed seeds. Agents train in the fast fidelity; each final agent is
-meta-tested again in the physics fidelity on the first `physics_test_tasks` test tasks (paired with the
-fast result on the same tasks: the fidelity gap). Writes per experiment `results.json` (curves of
-test-task return against meta-training environment steps, collapse diagnostic, SAC-200, gap),
-`meta_test.png`, `collapse.png`, and the RBF-PEARL seed-0 policy `policy_rbf.pt` for `ari-twin run-policy`.
+Run: `python -m ari_twin.learning.experiments.meta_social [--config results/meta_social/config.json]
+[--experiments gaze-mlp,nav-convex] [--meta.iterations N --meta.seeds 0,1,2] [--out results/meta_social]`.
+Families (`families.FAMILIES`, D6.5 section 5.1.3): meta-training and meta-test tasks from fixed seeds. Jobs
+(one per family, method and seed) run in parallel processes; each finished job is written to
+`<out>/<family>/runs/<method>_seed<s>.json`, and a rerun with the same config skips the jobs already there
+(resume: long experiments span sessions; `--restart` runs everything again).
+Evaluation (issue 12): every method, seed and reference is scored on the same test tasks and the same
+evaluation worlds (`evaluation.episodes.world_seeds`); PEARL adapts on per-task exploration worlds. The
+scripted references (still, random, best fixed, best per task) come from the headroom check
+(`--references`, default results/headroom/references.json), on the same tasks and the first worlds of
+the same list. Scores are normalised as (R - R_random) / (R_oracle - R_random); comparisons are paired by
+training seed, Holm-corrected within a family; the posterior diagnostic gives the effective rank of the
+posterior means across test tasks and how well they predict the task (leave-one-out R^2).
+Writes per family `results.json` (summary, comparisons, runs), `meta_test.png`, the RBF-PEARL seed-0
+policy `policy_rbf.pt`, and adds the family's verdicts to `results/verdicts.json` (`--verdicts`).
 """
 
 from __future__ import annotations
@@ -17,64 +24,70 @@ import dataclasses
 import json
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 from tqdm import tqdm
 
 from ari_twin.base.atomic import atomic_output
-from ari_twin.base.geometry import wrap_angle
-from ari_twin.learning.envs import ari_env_class, make_ari_env
-from ari_twin.learning.envs.reward_families import sample_tasks
+from ari_twin.base.errors import ConfigError
+from ari_twin.learning.evaluation.episodes import world_seeds
+from ari_twin.learning.evaluation.posterior import posterior_diagnostic, task_descriptor
+from ari_twin.learning.evaluation.statistics import holm_correct, normalised_score, paired_comparison
+from ari_twin.learning.evaluation.verdicts import update_verdicts, verdict
 from ari_twin.learning.experiments import meta_rl
 from ari_twin.learning.experiments.entry import experiment_parser, parse_config, start_run
+from ari_twin.learning.experiments.families import FAMILIES, RewardFamily
 from ari_twin.learning.experiments.meta_rl import MetaConfig
 from ari_twin.learning.experiments.plotting import new_axes, save_figure
 from ari_twin.learning.experiments.runner import run_jobs
 from ari_twin.learning.experiments.tensorboard import run_writer
 
-# name: (environment, reward family, latent d, RBF units k) from D6.5, and our reward scale: gaze
-# returns are about 100 times the point robot's, for which PEARL's reward scale 5 was set.
-EXPERIMENTS = {
-    "gaze-convex": ("gaze", "convex", 3, 9, 1.0),
-    "gaze-mlp": ("gaze", "mlp", 3, 9, 1.0),
-    "nav-convex": ("social-nav", "convex", 5, 5, 5.0),
+LABELS = {
+    "matched": "PEARL (parameter-matched)",
+    "rbf": "RBF-PEARL",
+    "pearl": "PEARL",
+    "sac_200": "SAC-200",
+    "oracle": "oracle (SAC given the task)",
 }
-LABELS = {"matched": "PEARL (parameter-matched)", "rbf": "RBF-PEARL", "pearl": "PEARL"}
-COLOURS = {"matched": "tab:blue", "rbf": "tab:orange", "pearl": "tab:green"}
+COLOURS = {"matched": "tab:blue", "rbf": "tab:orange", "pearl": "tab:green", "oracle": "tab:purple"}
+REFERENCES = ("still", "random", "best-fixed", "best-per-task")
 
 
 @dataclass(frozen=True, kw_only=True)
 class SocialMetaConfig:
-    """Which experiments, how many tasks, the budget (MetaConfig), the baselines and the fidelity check."""
+    """Which families, the budget (MetaConfig), the baselines and the fidelity check."""
 
-    experiments: tuple[str, ...] = tuple(EXPERIMENTS)
-    """Which ARI experiments to run (names of EXPERIMENTS)."""
+    experiments: tuple[str, ...] = ("nav-convex", "gaze-mlp")
+    """Which reward families to run (names of families.FAMILIES)."""
     meta: MetaConfig = field(
         default_factory=lambda: MetaConfig(
-            iterations=50,
-            gradient_steps=40,
+            iterations=200,
+            gradient_steps=100,
             train_tasks=100,
             test_tasks=20,
             tasks_per_iteration=3,
             meta_batch=8,
-            eval_every=10,
+            eval_every=25,
             replay_capacity=2000,
             conditionings=("matched", "rbf"),
-            seeds=(0, 1, 2),
+            seeds=(0, 1, 2, 3, 4),
             workers=2,
         )
     )
     """The meta-training and meta-test budget."""
-    sac_200_seeds: tuple[int, ...] = (0,)
-    """Seeds of the SAC-200 baseline."""
+    sac_200_seeds: tuple[int, ...] = (0, 1, 2, 3, 4)
+    """Seeds of the SAC-200 baseline (paired with the PEARL seeds of the same number)."""
+    oracle: bool = True
+    """Also train the task-conditioned oracle (SAC given the true task) with PEARL's budget and seeds."""
     physics_test_tasks: int = 5
-    """Meta-test tasks also run at physics fidelity (<= meta.test_tasks)."""
+    """Meta-test tasks also run at physics fidelity, one world each (<= meta.test_tasks)."""
 
     def validate(self) -> None:
         """Raise ValueError on unknown experiments or task counts that do not fit."""
-        unknown = [e for e in self.experiments if e not in EXPERIMENTS]
+        unknown = [e for e in self.experiments if e not in FAMILIES]
         if unknown:
-            raise ValueError(f"unknown experiment(s) {unknown}; valid: {', '.join(EXPERIMENTS)}")
+            raise ValueError(f"unknown experiment(s) {unknown}; valid: {', '.join(FAMILIES)}")
         if self.physics_test_tasks > self.meta.test_tasks:
             raise ValueError(f"physics_test_tasks {self.physics_test_tasks} > test_tasks {self.meta.test_tasks}")
         self.meta.validate()
@@ -82,198 +95,220 @@ class SocialMetaConfig:
 
 def experiment_tasks(name: str, meta: MetaConfig) -> tuple[list, list]:
     """Meta-training and meta-test tasks of an experiment, each from its own fixed seed."""
-    env_name, family = EXPERIMENTS[name][:2]
-    components = len(ari_env_class(env_name).components)
-    train = sample_tasks(family, np.random.default_rng(1000), components, meta.train_tasks)
-    test = sample_tasks(family, np.random.default_rng(2000), components, meta.test_tasks)
-    return train, test
+    family = FAMILIES[name]
+    return family.tasks(meta.train_tasks, "train"), family.tasks(meta.test_tasks, "test")
 
 
 def _meta(config: SocialMetaConfig, name: str) -> MetaConfig:
-    _, _, latent, k, reward_scale = EXPERIMENTS[name]
-    pearl = dataclasses.replace(config.meta.pearl, rbf_units=k, reward_scale=reward_scale)
-    return dataclasses.replace(config.meta, latent=latent, pearl=pearl)
+    family = FAMILIES[name]
+    pearl = dataclasses.replace(config.meta.pearl, rbf_units=family.rbf_units, reward_scale=family.reward_scale)
+    return dataclasses.replace(config.meta, latent=family.latent, pearl=pearl)
 
 
-def _pearl_job(args: tuple[SocialMetaConfig, str, str, int, Path]) -> tuple[str, str, int, dict]:
-    config, name, conditioning, seed, out = args
-    env_name, family = EXPERIMENTS[name][:2]
+def describer(family: RewardFamily) -> Any:
+    """task -> the vector that identifies it (evaluation.posterior.task_descriptor) in this family's env."""
+    env = family.make_env()
+    ranges, normalised = env.component_ranges(), env.task_input_ranges() is not None
+    return lambda task: task_descriptor(task, ranges, normalised)
+
+
+def _pearl_job(config: SocialMetaConfig, name: str, conditioning: str, seed: int, out: Path) -> dict:
+    family = FAMILIES[name]
     meta = _meta(config, name)
     train, test = experiment_tasks(name, meta)
     writer = run_writer(out / name, f"{conditioning}_seed{seed}")
-    result = meta_rl.meta_train(meta, make_ari_env(env_name, family=family), train, test, conditioning, seed, writer)
+    result = meta_rl.meta_train(meta, family.make_env(), train, test, conditioning, seed, writer)
     writer.close()
     agent = result.pop("agent")
     paired = test[: config.physics_test_tasks]
-    gap = {}
-    for fidelity in ("fast", "physics"):
-        env = make_ari_env(env_name, family=family, fidelity=fidelity)
-        gap[fidelity] = meta_rl.meta_test(agent, env, paired, meta, np.random.default_rng(seed + 11))["adapted_return"]
-    result["fidelity_gap"] = gap
+    result["fidelity_gap"] = {
+        fidelity: meta_rl.meta_test(agent, family.make_env(fidelity=fidelity), paired, meta, seed, 1)["adapted"]
+        for fidelity in ("fast", "physics")
+    }
     if conditioning == "rbf" and seed == min(meta.seeds):
-        agent.save_policy(out / name / "policy_rbf.pt", {"env": env_name, "family": family, "experiment": name})
-    return name, conditioning, seed, result
-
-
-def _sac_job(args: tuple[SocialMetaConfig, str, int]) -> tuple[str, str, int, dict]:
-    config, name, seed = args
-    env_name, family = EXPERIMENTS[name][:2]
-    meta = _meta(config, name)
-    returns = meta_rl.sac_200(meta, make_ari_env(env_name, family=family), experiment_tasks(name, meta)[1], seed)
-    return name, "sac_200", seed, {"returns": returns, "mean_return": float(np.mean(returns))}
+        metadata = {"env": family.env, "family": family.family, "experiment": name}
+        agent.save_policy(out / name / "policy_rbf.pt", metadata)
+    return result
 
 
 def _job(args: tuple) -> tuple[str, str, int, dict]:
-    return _sac_job(args[1:]) if args[0] == "sac" else _pearl_job(args[1:])
+    """One (family, method, seed) job; its result is written to its runs/ file before it is returned."""
+    config, name, method, seed, out = args
+    meta = _meta(config, name)
+    if method == "sac_200":
+        test = experiment_tasks(name, meta)[1]
+        returns = meta_rl.sac_200(meta, FAMILIES[name].make_env(), test, seed)
+        result: dict = {"final": {"returns": returns, "mean_return": float(np.mean(returns))}}
+    elif method == "oracle":
+        train, test = experiment_tasks(name, meta)
+        writer = run_writer(out / name, f"oracle_seed{seed}")
+        family = FAMILIES[name]
+        result = meta_rl.oracle_train(meta, family.make_env(), train, test, describer(family), seed, writer)
+        writer.close()
+    else:
+        result = _pearl_job(config, name, method, seed, out)
+    with atomic_output(_run_path(out, name, method, seed)) as tmp:
+        tmp.write_text(json.dumps(result))
+    return name, method, seed, result
 
 
-def reference_returns(name: str, meta: MetaConfig, seed: int = 0) -> dict[str, float]:
-    """Mean return over the test tasks of scripted references: ARI still, random actions, and for
-    navigation a go-to-goal controller (turn toward the goal, drive at full speed when facing it)."""
-    env_name, family = EXPERIMENTS[name][:2]
-    env = make_ari_env(env_name, family=family)
-    rng = np.random.default_rng(seed)
-
-    def still(_: np.ndarray) -> np.ndarray:
-        return np.zeros(2)
-
-    def random(_: np.ndarray) -> np.ndarray:
-        return rng.uniform(-1, 1, 2)
-
-    def go_to_goal(_: np.ndarray) -> np.ndarray:
-        x, y, yaw = env.twin.robot_pose()
-        goal = env.goal  # type: ignore[attr-defined]  # only social-nav has one
-        bearing = wrap_angle(np.arctan2(goal[1] - y, goal[0] - x) - yaw)
-        return np.array([np.clip(2.0 * bearing, -1, 1), max(0.0, np.cos(bearing)) ** 4])
-
-    policies = {"still": still, "random": random, **({"go_to_goal": go_to_goal} if env_name == "social-nav" else {})}
-    tasks = experiment_tasks(name, meta)[1]
-    returns = {}
-    for label, policy in policies.items():
-        env.reset(seed=seed)
-        totals = []
-        for task in tasks:
-            env.set_task(task)
-            obs, _ = env.reset()
-            total, done = 0.0, False
-            while not done:
-                obs, reward, terminated, truncated, _ = env.step(policy(obs))
-                total, done = total + float(reward), terminated or truncated
-            totals.append(total)
-        returns[label] = float(np.mean(totals))
-    return returns
+def _run_path(out: Path, name: str, method: str, seed: int) -> Path:
+    return out / name / "runs" / f"{method}_seed{seed}.json"
 
 
-def summarise(runs: dict) -> dict:
-    """Per method: final adapted return mean and std over seeds; SAC-200 mean; fidelity gap; collapse."""
-    summary = {}
-    for method, seeds in runs.items():
-        if method == "sac_200":
-            values = [r["mean_return"] for r in seeds.values()]
-            summary[method] = {"return_mean": float(np.mean(values)), "return_std": float(np.std(values))}
-            continue
-        finals = [r["final"] for r in seeds.values()]
-        fast = [r["fidelity_gap"]["fast"] for r in seeds.values()]
-        physics = [r["fidelity_gap"]["physics"] for r in seeds.values()]
-        summary[method] = {
-            "return_mean": float(np.mean([f["adapted_return"] for f in finals])),
-            "return_std": float(np.std([f["adapted_return"] for f in finals])),
-            "prior_return_mean": float(np.mean([f["prior_return"] for f in finals])),
-            "posterior_mean_spread": np.mean([f["posterior_mean_spread"] for f in finals], axis=0).tolist(),
-            "kl_to_prior": np.mean([f["kl_to_prior"] for f in finals], axis=0).tolist(),
-            "fast_return_on_paired_tasks": float(np.mean(fast)),
-            "physics_return_on_paired_tasks": float(np.mean(physics)),
+def load_references(path: Path, name: str, tasks: list, worlds: int) -> dict[str, np.ndarray]:
+    """The scripted references (tasks, worlds) of family `name` on the first `worlds` common worlds;
+    ConfigError if the file was made on other tasks or worlds."""
+    if not path.is_file():
+        raise ConfigError(f"{path}: no references; run `python -m ari_twin.learning.experiments.headroom` first")
+    references = json.loads(path.read_text()).get(name)
+    if references is None:
+        raise ConfigError(f"{path} has no references for '{name}'; run the headroom check on it")
+    same_worlds = references["world_seeds"][:worlds] == world_seeds("evaluation", worlds)
+    if not same_worlds or references["tasks"][: len(tasks)] != [t.to_dict() for t in tasks]:
+        raise ConfigError(f"{path}: the references of '{name}' were made on other tasks or worlds")
+    return {label: np.array(r)[: len(tasks), :worlds] for label, r in references["returns"].items()}
+
+
+def seed_means(runs: dict) -> dict[str, dict[int, float]]:
+    """Per method and seed: the final mean return over test tasks and evaluation worlds."""
+    return {
+        method: {seed: float(np.mean(final_returns(r["final"]))) for seed, r in seeds.items()}
+        for method, seeds in runs.items()
+    }
+
+
+def final_returns(final: dict) -> list:
+    """The final returns (tasks, worlds) of a job: adapted for PEARL, the policy's own for SAC-200 and oracle."""
+    return final["adapted"] if "adapted" in final else final["returns"]
+
+
+def summarise(runs: dict, references: dict[str, np.ndarray], descriptors: np.ndarray) -> dict:
+    """Per method: mean return over seeds (each seed: mean over tasks and worlds), normalised scores,
+    the posterior diagnostic and the adaptation gain; the paired comparisons of D6.5's claims."""
+    per_seed = seed_means(runs)
+    low = float(references["random"].mean())
+    high = float(np.mean(list(per_seed["oracle"].values()))) if "oracle" in per_seed else float("nan")
+    per_task_best = float(references["best-per-task"].mean())
+    summary: dict = {"references": {k: float(v.mean()) for k, v in references.items()}, "oracle_return": high}
+    for method, values in per_seed.items():
+        mean = float(np.mean(list(values.values())))
+        entry: dict = {
+            "return_mean": mean,
+            "return_std": float(np.std(list(values.values()))),
+            "seeds": len(values),
+            "normalised": float(normalised_score(mean, low, high)),
+            "normalised_by_best_per_task": float(normalised_score(mean, low, per_task_best)),
         }
+        if method in ("rbf", "matched", "pearl"):
+            finals = [runs[method][s]["final"] for s in values]
+            entry["prior_return_mean"] = float(np.mean([f["prior_return"] for f in finals]))
+            entry["posterior"] = [posterior_diagnostic(np.array(f["posterior_means"]), descriptors) for f in finals]
+            gain = [np.mean(f["adapted"]) - np.mean(f["prior"]) for f in finals]
+            entry["adaptation_gain"] = paired_comparison(np.array(gain), np.zeros(len(gain))) if len(gain) > 1 else None
+        summary[method] = entry
     return summary
 
 
+def claims(runs: dict, references: dict[str, np.ndarray], name: str) -> dict[str, dict]:
+    """D6.5's comparisons in this family, paired by seed, Holm-corrected together."""
+    per_seed = seed_means(runs)
+    tests: dict[str, dict] = {}
+
+    def compare(a: str, b: str) -> None:
+        shared = sorted(set(per_seed.get(a, {})) & set(per_seed.get(b, {})))
+        if len(shared) > 1:
+            tests[f"{name}: {LABELS[a]} > {LABELS[b]}"] = paired_comparison(
+                np.array([per_seed[a][s] for s in shared]), np.array([per_seed[b][s] for s in shared])
+            )
+
+    compare("rbf", "matched")
+    compare("matched", "sac_200")
+    compare("rbf", "sac_200")
+    for reference in ("best-fixed", "still"):
+        values = per_seed.get("rbf", {})
+        if len(values) > 1:
+            r = np.array(list(values.values()))
+            level = np.full(len(r), references[reference].mean())  # the same worlds for every seed
+            tests[f"{name}: RBF-PEARL > {reference}"] = paired_comparison(r, level)
+    holm_correct(tests)
+    return tests
+
+
 def main() -> None:
-    """Command line: run every (experiment, method, seed) job in parallel processes; write results and plots."""
+    """Command line: run (or resume) every job in parallel processes; write results, plots and verdicts."""
     parser = experiment_parser(__doc__, Path("results/meta_social"), SocialMetaConfig)
-    parser.add_argument("--references-only", action="store_true", help="only the scripted reference returns")
-    parser.add_argument("--replot", action="store_true", help="redraw the plots from the results.json files")
+    parser.add_argument("--references", type=Path, default=Path("results/headroom/references.json"))
+    parser.add_argument("--verdicts", type=Path, default=Path("results/verdicts.json"))
+    parser.add_argument("--restart", action="store_true", help="run every job again (default: resume)")
     args, config = parse_config(parser, SocialMetaConfig)
-    if args.references_only or args.replot:
-        for name in config.experiments:
-            folder = args.out / name
-            if args.references_only:
-                with atomic_output(folder / "references.json") as tmp:
-                    tmp.write_text(json.dumps(reference_returns(name, _meta(config, name)), indent=2))
-            results = json.loads((folder / "results.json").read_text()) if args.replot else None
-            if results is not None:
-                plot_curves(name, results["runs"], _references(folder), folder / "meta_test.png")
-                plot_collapse(name, results["summary"], folder / "collapse.png")
-        return
-    command = start_run(args.out, config)
-    jobs: list[tuple] = [
-        ("pearl", config, name, c, s, args.out)
+    meta = config.meta
+    references = {
+        name: load_references(args.references, name, experiment_tasks(name, meta)[1], meta.evaluation_worlds)
         for name in config.experiments
-        for c in config.meta.conditionings
-        for s in config.meta.seeds
+    }  # before any training: a missing reference file fails now
+    command = start_run(args.out, config)
+    methods = [*meta.conditionings, *(["oracle"] if config.oracle else [])]
+    seeds = sorted({*meta.seeds, *config.sac_200_seeds})  # seed by seed: an interrupted run has whole seeds
+    jobs = [
+        (name, m, s)
+        for name in config.experiments
+        for s in seeds
+        for m in [*(methods if s in meta.seeds else []), *(["sac_200"] if s in config.sac_200_seeds else [])]
     ]
-    jobs += [("sac", config, name, s) for name in config.experiments for s in config.sac_200_seeds]
     runs: dict = {name: {} for name in config.experiments}
+    pending = []
+    for name, method, seed in jobs:
+        path = _run_path(args.out, name, method, seed)
+        if path.is_file() and not args.restart:
+            runs[name].setdefault(method, {})[seed] = json.loads(path.read_text())
+        else:
+            pending.append((config, name, method, seed, args.out))
+    print(f"{len(jobs) - len(pending)} of {len(jobs)} jobs already done; running {len(pending)}")
     for name, method, seed, result in tqdm(
-        run_jobs(_job, jobs, config.meta.workers, config.meta.ray_address), total=len(jobs), desc="jobs", unit="job"
+        run_jobs(_job, pending, meta.workers, meta.ray_address), total=len(pending), desc="jobs", unit="job"
     ):
         runs[name].setdefault(method, {})[seed] = result
+    verdicts = []
     for name in config.experiments:
         folder = args.out / name
-        folder.mkdir(parents=True, exist_ok=True)
-        with atomic_output(folder / "references.json") as tmp:
-            tmp.write_text(json.dumps(reference_returns(name, _meta(config, name)), indent=2))
-        summary = summarise(runs[name])
+        test = experiment_tasks(name, meta)[1]
+        descriptors = np.array([describer(FAMILIES[name])(t) for t in test])
+        summary = summarise(runs[name], references[name], descriptors)
+        tests = claims(runs[name], references[name], name)
+        verdicts += [verdict(test_result, claim) for claim, test_result in tests.items()]
         with atomic_output(folder / "results.json") as tmp:
-            tmp.write_text(json.dumps({"summary": summary, "command": command, "runs": runs[name]}, indent=2))
-        plot_curves(name, runs[name], _references(folder), folder / "meta_test.png")
-        plot_collapse(name, summary, folder / "collapse.png")
+            payload = {"summary": summary, "comparisons": tests, "command": command, "runs": runs[name]}
+            tmp.write_text(json.dumps(payload, indent=2))
+        plot_curves(name, runs[name], summary["references"], folder / "meta_test.png")
         for method, values in summary.items():
-            print(f"{name:12s} {method:8s} return {values['return_mean']:9.2f} +- {values['return_std']:.2f}")
-
-
-def _references(folder: Path) -> dict[str, float]:
-    path = folder / "references.json"
-    return json.loads(path.read_text()) if path.is_file() else {}
+            if isinstance(values, dict) and "return_mean" in values:
+                mean, score = values["return_mean"], values["normalised"]
+                print(f"{name:20s} {method:8s} return {mean:9.2f} normalised {score:.2f}")
+    update_verdicts(args.verdicts, verdicts)
 
 
 def plot_curves(name: str, runs: dict, references: dict[str, float], path: Path) -> None:
-    """Test-task return (after 200 exploration steps) against meta-training steps: mean and std over seeds,
-    SAC-200 and the scripted references as horizontal lines."""
+    """Test-task return (after 200 exploration steps, 1 world a task) against gradient updates: mean and std
+    over seeds; SAC-200 and the scripted references (all evaluation worlds) as horizontal lines."""
     fig, ax = new_axes(7, 4)
-    for (label, value), colour in zip(references.items(), ("0.4", "0.65", "tab:purple")):
-        ax.axhline(value, color=colour, ls=":", label=f"{label.replace('_', ' ')} ({value:.1f})")
+    for (label, value), colour in zip(references.items(), ("0.3", "0.55", "tab:brown", "tab:pink")):
+        ax.axhline(value, color=colour, ls=":", label=f"{label} ({value:.1f})")
     for method, seeds in runs.items():
         if method == "sac_200":
-            value = np.mean([r["mean_return"] for r in seeds.values()])
+            value = np.mean([r["final"]["mean_return"] for r in seeds.values()])
             ax.axhline(value, color="tab:red", ls="--", label=f"SAC-200 ({value:.1f})")
             continue
-        steps = np.array([[step for _, step, _ in r["curve"]] for r in seeds.values()]).mean(axis=0)
-        returns = np.array([[m["adapted_return"] for _, _, m in r["curve"]] for r in seeds.values()])
+        key = "mean_return" if method == "oracle" else "adapted_return"
+        updates = np.array([[m["updates"] for _, _, m in r["curve"]] for r in seeds.values()]).mean(axis=0)
+        returns = np.array([[m[key] for _, _, m in r["curve"]] for r in seeds.values()])
         mean, std = returns.mean(axis=0), returns.std(axis=0)
-        ax.plot(steps, mean, color=COLOURS[method], label=f"{LABELS[method]} ({len(seeds)} seeds)")
-        ax.fill_between(steps, mean - std, mean + std, color=COLOURS[method], alpha=0.2)
-    ax.set_xlabel("meta-training environment steps")
+        ax.plot(updates, mean, color=COLOURS[method], label=f"{LABELS[method]} ({len(seeds)} seeds)")
+        ax.fill_between(updates, mean - std, mean + std, color=COLOURS[method], alpha=0.2)
+    ax.set_xlabel("gradient updates")
     ax.set_ylabel("meta-test return (held-out tasks)")
-    ax.set_title(f"{name}: return after 200 exploration steps")
-    ax.legend(fontsize=8)
-    save_figure(fig, path)
-
-
-def plot_collapse(name: str, summary: dict, path: Path) -> None:
-    """Per latent dimension: spread of posterior means across test tasks, and KL to the prior."""
-    fig, axes = new_axes(8, 3.2, columns=2)
-    methods = [m for m in summary if m != "sac_200"]
-    for k, method in enumerate(methods):
-        for ax, key in zip(axes, ("posterior_mean_spread", "kl_to_prior")):
-            values = summary[method][key]
-            x = np.arange(len(values)) + (k - (len(methods) - 1) / 2) * 0.35
-            ax.bar(x, values, width=0.35, color=COLOURS[method], label=LABELS[method])
-    axes[0].set_title("spread of posterior means across tasks")
-    axes[1].set_title("KL(posterior || prior)")
-    for ax in axes:
-        ax.set_xlabel("latent dimension")
-        ax.legend(fontsize=7)
-    fig.suptitle(f"{name}: posterior-collapse diagnostic (final agents, mean over seeds)")
+    ax.set_title(f"{name}: return on common worlds")
+    ax.legend(fontsize=7)
     save_figure(fig, path)
 
 

@@ -21,6 +21,8 @@ from tqdm import tqdm
 
 from ari_twin.base.atomic import atomic_output
 from ari_twin.learning.envs.racer import EPISODE_STEPS, RacerEnv, RacerTask
+from ari_twin.learning.evaluation.statistics import holm_correct, paired_comparison
+from ari_twin.learning.evaluation.verdicts import update_verdicts, verdict
 from ari_twin.learning.experiments.entry import experiment_parser, parse_config, start_run
 from ari_twin.learning.experiments.plotting import new_axes, save_figure
 from ari_twin.learning.experiments.runner import run_jobs
@@ -119,7 +121,6 @@ def _job(args: tuple[RacerTransferConfig, str, int, Path]) -> tuple[str, int, li
 def summarise(config: RacerTransferConfig, returns: dict[str, np.ndarray]) -> dict:
     """Mean +- standard error over runs of the average return per episode, per task and overall; paired
     t-tests between agents over runs, Holm-corrected."""
-    from scipy import stats
 
     episodes = config.steps_per_task // EPISODE_STEPS
     summary: dict = {"agents": {}, "tests": {}}
@@ -134,24 +135,9 @@ def summarise(config: RacerTransferConfig, returns: dict[str, np.ndarray]) -> di
     names = list(returns)
     pairs = [(a, b) for i, a in enumerate(names) for b in names[i + 1 :] if len(returns[a]) > 1]
     for a, b in pairs:  # the agents of a run share its tasks and episode worlds: paired by run
-        difference = returns[a].mean(axis=1) - returns[b].mean(axis=1)
-        test = stats.ttest_rel(returns[a].mean(axis=1), returns[b].mean(axis=1))
-        summary["tests"][f"{a} vs {b}"] = {
-            "mean_difference": float(difference.mean()),
-            "t": float(test.statistic),
-            "p": float(test.pvalue),
-        }
+        summary["tests"][f"{a} vs {b}"] = paired_comparison(returns[a].mean(axis=1), returns[b].mean(axis=1))
     holm_correct(summary["tests"])
     return summary
-
-
-def holm_correct(tests: dict[str, dict]) -> None:
-    """Add Holm's step-down adjusted p-value ("p_holm") to each of a family of tests (each with "p")."""
-    ordered = sorted(tests, key=lambda k: tests[k]["p"])
-    running = 0.0
-    for rank, key in enumerate(ordered):
-        running = max(running, min(1.0, (len(ordered) - rank) * tests[key]["p"]))
-        tests[key]["p_holm"] = running
 
 
 def plot(config: RacerTransferConfig, returns: dict[str, np.ndarray], path: Path) -> None:
@@ -170,6 +156,20 @@ def plot(config: RacerTransferConfig, returns: dict[str, np.ndarray], path: Path
     ax.set_title(f"Racer: {config.tasks} sequential tasks, {config.runs} runs (mean ± s.e.)")
     ax.legend()
     save_figure(fig, path)
+
+
+D65_ORDERING = (("SFR-QL", "QL"), ("QL", "SF-QL"), ("SFR-QL", "SF-QL"))  # D6.5 Fig. 5.2: SFR-QL > QL > SF-QL
+
+
+def ordering_verdicts(returns: dict[str, np.ndarray]) -> list[dict]:
+    """Verdicts on D6.5's racer ordering: each "A > B" paired by run, Holm-corrected over the three."""
+    tests = {
+        f"racer: {a} > {b}": paired_comparison(returns[a].mean(axis=1), returns[b].mean(axis=1))
+        for a, b in D65_ORDERING
+        if a in returns and b in returns and len(returns[a]) > 1
+    }
+    holm_correct(tests)
+    return [verdict(test, claim) for claim, test in tests.items()]
 
 
 def run_experiment(config: RacerTransferConfig, out: Path) -> dict:
@@ -193,11 +193,28 @@ def run_experiment(config: RacerTransferConfig, out: Path) -> dict:
     return summary
 
 
+def analyse(config: RacerTransferConfig, out: Path, verdicts: Path) -> dict:
+    """Summary, plot and verdicts from the returns.json of a finished run in `out` (no training)."""
+    arrays = {name: np.array(r) for name, r in json.loads((out / "returns.json").read_text()).items()}
+    summary = {**summarise(config, arrays), "command": json.loads((out / "summary.json").read_text())["command"]}
+    with atomic_output(out / "summary.json") as tmp:
+        tmp.write_text(json.dumps(summary, indent=2))
+    plot(config, arrays, out / "returns.png")
+    update_verdicts(verdicts, ordering_verdicts(arrays))
+    return summary
+
+
 def main() -> None:
     """Command line: a config file (e.g. a run's saved config.json) and/or flags overriding its fields."""
     parser = experiment_parser(__doc__, Path("results/racer_transfer"), RacerTransferConfig)
+    parser.add_argument("--verdicts", type=Path, default=Path("results/verdicts.json"), help="verdicts file to update")
+    parser.add_argument("--analyse-only", action="store_true", help="redo summary, plot and verdicts from returns.json")
     args, config = parse_config(parser, RacerTransferConfig)
-    summary = run_experiment(config, args.out)
+    if args.analyse_only:
+        summary = analyse(config, args.out, args.verdicts)
+    else:
+        run_experiment(config, args.out)
+        summary = analyse(config, args.out, args.verdicts)
     for name, s in summary["agents"].items():
         print(f"{name:7s} mean return per episode {s['mean_return']:.1f} ± {s['standard_error']:.1f}")
     for pair, test in summary["tests"].items():

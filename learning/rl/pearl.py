@@ -143,12 +143,15 @@ class PEARL(SoftActorCritic):
             mean, variance = self.encoder(torch.as_tensor(context, dtype=torch.float32))
         return mean.numpy(), variance.numpy()
 
-    def act(self, obs: np.ndarray, z: np.ndarray, deterministic: bool = False) -> np.ndarray:
-        """An action in [-1, 1]^A for observation (S,) and latent z (d,)."""
+    def act(
+        self, obs: np.ndarray, z: np.ndarray, deterministic: bool = False, generator: torch.Generator | None = None
+    ) -> np.ndarray:
+        """An action in [-1, 1]^A for observation (S,) and latent z (d,); the policy noise comes from `generator`
+        (the agent's own, the training stream, if None: evaluations pass theirs)."""
         with torch.no_grad():
             features = self.conditioning(torch.as_tensor(z, dtype=torch.float32)[None])
             x = torch.cat([torch.as_tensor(obs, dtype=torch.float32)[None], features], dim=-1)
-            action, _ = self.actor(x, deterministic, self.generator)
+            action, _ = self.actor(x, deterministic, generator or self.generator)
         return action[0].numpy()
 
     def update(self, context: torch.Tensor, batch: dict[str, torch.Tensor]) -> dict[str, float]:

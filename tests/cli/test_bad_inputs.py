@@ -5,7 +5,6 @@ from __future__ import annotations
 
 import io
 import re
-import shutil
 import signal
 import subprocess
 import sys
@@ -18,10 +17,10 @@ import torch
 
 from ari_twin.cli.main import main
 from ari_twin.learning.rl.checkpoint import save_checkpoint
+from ari_twin.learning.rl.pearl import PEARL, PEARLConfig
 
 ROOT = Path(__file__).resolve().parents[2]
 TABLE = ROOT / "docs" / "bad_inputs.md"
-POLICY = ROOT / "results" / "meta_social" / "gaze-convex" / "policy_rbf.pt"
 ROW = re.compile(r"^\| `(?P<command>[^`]+)` \| `(?P<message>[^`]+)` \|$")
 
 
@@ -72,8 +71,9 @@ def make_inputs(folder: Path) -> dict[str, Path]:
         "HIERARCHY\nROOT a\n{\n OFFSET 0 0 0\n CHANNELS 3 Xrotation Yrotation Zrotation\n}\n"
         "MOTION\nFrames: 1\nFrame Time: 0.1\n0 0 0\n"
     )
-    shutil.copy(POLICY, add("policy.pt"))
-    wrapper = torch.load(POLICY, weights_only=True)
+    policy = PEARL(996, 2, PEARLConfig(latent=3, conditioning="rbf", hidden=(8,), encoder_hidden=(8,)))
+    policy.save_policy(add("policy.pt"), {"env": "gaze", "family": "convex", "experiment": "gaze-convex"})
+    wrapper = torch.load(inputs["policy.pt"], weights_only=True)
     wrapper["payload"][len(wrapper["payload"]) // 2] ^= 1  # one bit flipped, the hash kept
     torch.save(wrapper, add("flipped.pt"))
     save_checkpoint(add("huge_shape.pt"), "PEARL-policy", [10**6, 2, 3, 9], {})
@@ -113,7 +113,6 @@ def test_bad_input_row(command, message, inputs, tmp_path, capsys):
     assert _snapshot(tmp_path) == before and _snapshot(folder) == before_inputs
 
 
-@pytest.mark.skipif(not POLICY.is_file(), reason="needs the committed policy")
 def test_sigterm_leaves_no_partial_video(tmp_path):
     out = tmp_path / "v.mp4"
     command = [sys.executable, "-m", "ari_twin.cli.main", "render", "--out", str(out), "--seconds", "60"]

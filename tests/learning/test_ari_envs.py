@@ -138,3 +138,57 @@ def test_the_episode_length_given_to_gym_make_is_the_one_used():
         steps += 1
     assert (steps, terminated, truncated) == (210, False, True)
     assert "metrics" in info  # emitted when the episode is truncated too
+
+
+@pytest.mark.parametrize("env_id", ENVS)
+def test_set_task_reaches_the_env_through_gymnasium_wrappers(env_id):
+    from gymnasium.wrappers import RecordEpisodeStatistics, TimeLimit
+
+    from ari_twin.learning.envs import set_task
+
+    env = RecordEpisodeStatistics(TimeLimit(gym.make(env_id), 50))
+    components = len(env.unwrapped.components)
+    task = ConvexTask((1.0,) + (0.0,) * (components - 1))
+    set_task(env, task)
+    assert env.unwrapped.task is task
+    env.reset(seed=0, options={"task": ConvexTask((0.0,) * (components - 1) + (1.0,))})
+    assert env.unwrapped.task.weights[-1] == 1.0
+
+
+@pytest.mark.parametrize("name", ["gaze", "social-nav"])
+def test_normalised_components_reach_the_task_in_0_1_and_the_ranges_bound_them(name):
+    """With normalised_components the task sees (c - low) / (high - low); every observed component lies in range."""
+    from ari_twin.learning.envs.reward_families import sample_mlp_task
+
+    env = make_ari_env(name, normalised_components=True)
+    env.set_task(sample_mlp_task(np.random.default_rng(3), len(env.components)))
+    low, high = env.component_ranges().T
+    env.reset(seed=4)
+    rng = np.random.default_rng(5)
+    for _ in range(60):
+        _, reward, *_, info = env.step(rng.uniform(-1, 1, 2))
+        c = np.array(list(info["reward_components"].values()))
+        assert (c >= low - 1e-9).all() and (c <= high + 1e-9).all()
+        assert reward == pytest.approx(env.task((c - low) / (high - low)))
+
+
+def test_the_d65_gaze_scene_sees_0_4_by_0_3_of_the_scene_and_counts_t_p_in_frames():
+    env = AriGazeEnv(scene="d6.5", task=ConvexTask((1.0, 0.0, 0.0)))
+    scene = env.scene
+    width = np.subtract(*scene.azimuth_range_rad[::-1])
+    height = np.subtract(*scene.elevation_range_rad[::-1])
+    assert 2 * scene.horizontal_fov_rad / width == pytest.approx(0.4)
+    assert scene.vertical_fov_rad / height == pytest.approx(0.3)
+    assert scene.pan_range_rad == AriGazeEnv().scene.pan_range_rad  # the same head, a narrower lens
+    kept = []
+    for seed in range(6):  # one person: each step they stay in view earns exactly 2 - exp(-1 frame)
+        env = AriGazeEnv(scene="d6.5", num_people=1, groups=0, task=ConvexTask((1.0, 0.0, 0.0)))
+        _, info = env.reset(seed=seed)
+        before = info["faces_in_view"]
+        for _ in range(40):
+            _, reward, *_, info = env.step(np.zeros(2))
+            if before and info["faces_in_view"]:
+                kept.append(reward)
+            before = info["faces_in_view"]
+    assert kept
+    np.testing.assert_allclose(kept, 2 - np.exp(-1.0), atol=1e-12)

@@ -33,7 +33,7 @@ def test_every_config_field_has_a_docstring(cls):
 def test_flags_cover_every_leaf_field_with_dotted_names_for_nested_configs():
     dests = [dest for dest, _ in config_flags(SocialMetaConfig)]
     assert "experiments" in dests and "meta.iterations" in dests and "meta.pearl.kl_weight" in dests
-    assert len(dests) == 3 + len(dataclasses.fields(MetaConfig)) - 1 + len(dataclasses.fields(PEARLConfig))
+    assert len(dests) == 4 + len(dataclasses.fields(MetaConfig)) - 1 + len(dataclasses.fields(PEARLConfig))
 
 
 def test_file_then_flags_then_validation(tmp_path):

@@ -10,25 +10,27 @@ import imageio.v3 as iio
 import pytest
 
 from ari_twin.cli.main import main
-from ari_twin.cli.policy_video import PolicyRun, load_policy_for, run_policy
+from ari_twin.cli.policy_runs import PolicyRun, record_video, score
+from ari_twin.learning.evaluation.policies import load_pearl
 from ari_twin.learning.rl.checkpoint import CheckpointError
 from ari_twin.learning.rl.pearl import PEARL, PEARLConfig
 
 TINY = {
     "experiments": ["nav-convex"],
-    "sac_200_seeds": [0],
+    "sac_200_seeds": [0, 1],
     "physics_test_tasks": 1,
     "meta": {
         "iterations": 1,
         "gradient_steps": 2,
         "train_tasks": 2,
-        "test_tasks": 1,
+        "test_tasks": 3,
         "tasks_per_iteration": 1,
         "meta_batch": 2,
         "context_size": 8,
         "batch_size": 8,
         "exploration_steps": 20,
-        "seeds": [0],
+        "evaluation_worlds": 2,
+        "seeds": [0, 1],
         "conditionings": ["rbf"],
         "sac_200_updates_per_observation": 1,
         "workers": 1,
@@ -37,35 +39,92 @@ TINY = {
 }
 
 
-@pytest.fixture(scope="module")
-def trained(tmp_path_factory):
-    out = tmp_path_factory.mktemp("meta_social")
-    config = out / "tiny.json"
-    config.write_text(json.dumps(TINY))
+def _run(module: str, *args: str) -> None:
     subprocess.run(
-        [sys.executable, "-m", "ari_twin.learning.experiments.meta_social", "--config", str(config), "--out", str(out)],
+        [sys.executable, "-m", f"ari_twin.learning.experiments.{module}", *args],
         check=True,
         capture_output=True,
         timeout=600,
     )
+
+
+@pytest.fixture(scope="module")
+def trained(tmp_path_factory):
+    out = tmp_path_factory.mktemp("meta_social")
+    references = out / "headroom"
+    _run(
+        "headroom",
+        "--families",
+        "nav-convex",
+        "--test-tasks",
+        "3",
+        "--selection-worlds",
+        "2",
+        "--evaluation-worlds",
+        "2",
+        "--out",
+        str(references),
+    )
+    config = out / "tiny.json"
+    config.write_text(json.dumps(TINY))
+    common = [
+        "--config",
+        str(config),
+        "--references",
+        str(references / "references.json"),
+        "--verdicts",
+        str(out / "verdicts.json"),
+    ]
+    _run("meta_social", *common, "--out", str(out))
     return out
 
 
-def test_entry_point_writes_results_plots_and_a_policy(trained):
+def test_entry_point_writes_results_comparisons_verdicts_and_a_policy(trained):
     results = json.loads((trained / "nav-convex" / "results.json").read_text())
-    assert set(results["summary"]) == {"rbf", "sac_200"}
-    rbf = results["summary"]["rbf"]
-    assert len(rbf["posterior_mean_spread"]) == len(rbf["kl_to_prior"]) == 5  # d = 5 for navigation
-    assert {"fast_return_on_paired_tasks", "physics_return_on_paired_tasks"} <= set(rbf)
-    for name in ("meta_test.png", "collapse.png", "policy_rbf.pt"):
+    summary = results["summary"]
+    assert {"rbf", "sac_200", "oracle"} <= set(summary)
+    assert set(summary["references"]) == {"still", "random", "best-fixed", "best-per-task", "go-to-goal:1"}
+    rbf = summary["rbf"]
+    assert rbf["seeds"] == 2 and len(rbf["posterior"]) == 2
+    assert set(rbf["posterior"][0]) == {"effective_rank", "first_axis_share", "task_r2", "latent", "tasks"}
+    oracle = summary["oracle"]["return_mean"]
+    assert summary["oracle"]["normalised"] == pytest.approx(1.0) and summary["oracle_return"] == pytest.approx(oracle)
+    assert any("RBF-PEARL > best-fixed" in claim for claim in results["comparisons"])
+    verdicts = json.loads((trained / "verdicts.json").read_text())
+    assert {v["verdict"] for v in verdicts} <= {"reproduced", "not_reproduced", "reversed"}
+    assert {v["claim"] for v in verdicts} == set(results["comparisons"])
+    for name in ("meta_test.png", "policy_rbf.pt", "runs/rbf_seed1.json", "runs/oracle_seed0.json"):
         assert (trained / "nav-convex" / name).stat().st_size > 0
     assert json.loads((trained / "config.json").read_text())["meta"]["iterations"] == 1
+
+
+def test_a_rerun_resumes_from_the_finished_jobs(trained):
+    before = (trained / "nav-convex" / "runs" / "rbf_seed0.json").stat().st_mtime_ns
+    common = ["--config", str(trained / "tiny.json"), "--references", str(trained / "headroom" / "references.json")]
+    result = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "ari_twin.learning.experiments.meta_social",
+            *common,
+            "--verdicts",
+            str(trained / "verdicts.json"),
+            "--out",
+            str(trained),
+        ],
+        check=True,
+        capture_output=True,
+        text=True,
+        timeout=600,
+    )
+    assert "6 of 6 jobs already done; running 0" in result.stdout
+    assert (trained / "nav-convex" / "runs" / "rbf_seed0.json").stat().st_mtime_ns == before
 
 
 def test_run_policy_renders_an_episode_with_metrics(trained, tmp_path):
     policy = trained / "nav-convex" / "policy_rbf.pt"
     run = PolicyRun(checkpoint=policy, env="social-nav", exploration_steps=10, episode_steps=12)
-    path, summary = run_policy(run, tmp_path / "nav.mp4")
+    path, summary = record_video(run, tmp_path / "nav.mp4")
     assert summary["steps"] == 12 and set(summary["metrics"]) >= {"success", "collision_rate", "path_length_m"}
     frames = list(iio.imiter(path))
     assert len(frames) == 12 * 5 and frames[0].shape == (448, 800 + 800, 3)
@@ -73,9 +132,38 @@ def test_run_policy_renders_an_episode_with_metrics(trained, tmp_path):
 
 def test_a_checkpoint_of_another_environment_is_a_clear_error(trained, tmp_path, capsys):
     with pytest.raises(CheckpointError, match="trained on 'social-nav', not 'gaze'"):
-        load_policy_for(trained / "nav-convex" / "policy_rbf.pt", "gaze")
+        load_pearl(trained / "nav-convex" / "policy_rbf.pt", "gaze")
     wrong = tmp_path / "wrong.pt"
     PEARL(7, 2, PEARLConfig(latent=3, hidden=(8,), encoder_hidden=(8,))).save_policy(wrong, {"env": "gaze"})
     status = main(["run-policy", str(wrong), "--env", "gaze", "--video", str(tmp_path / "x.mp4")])
     assert status == 2 and "expects 7 observations, gaze gives 996" in capsys.readouterr().err
     assert not (tmp_path / "x.mp4").exists()
+
+
+def test_run_policy_scores_a_checkpoint_and_references_on_the_same_worlds(trained, capsys):
+    policy = trained / "nav-convex" / "policy_rbf.pt"
+    status = main(["run-policy", str(policy), "--env", "social-nav", "--episodes", "3", "--seed", "7", "--json"])
+    assert status == 0
+    learned = json.loads(capsys.readouterr().out)
+    assert [set(e) for e in learned["episodes"]] == [{"seed", "return", "reward_components", "metrics"}] * 3
+    assert learned["mean_return"] == pytest.approx(sum(e["return"] for e in learned["episodes"]) / 3)
+    assert learned["family"] == "nav-convex" and len(learned["z"]) == 5
+    for name in ("still", "best-fixed", "go-to-goal"):
+        assert (
+            main(["run-policy", "--scripted", name, "--env", "social-nav", "--episodes", "3", "--seed", "7", "--json"])
+            == 0
+        )
+        reference = json.loads(capsys.readouterr().out)
+        assert [e["seed"] for e in reference["episodes"]] == [e["seed"] for e in learned["episodes"]]
+        assert reference["task"] == learned["task"]
+    again = score(PolicyRun(env="social-nav", checkpoint=policy, seed=7), 3)
+    assert again["mean_return"] == learned["mean_return"]  # same seed, same result
+
+
+def test_run_policy_needs_exactly_one_policy(tmp_path, capsys):
+    assert main(["run-policy", "--env", "gaze", "--episodes", "1"]) == 2
+    assert "give a CHECKPOINT or --scripted NAME" in capsys.readouterr().err
+    assert main(["run-policy", "--env", "gaze", "--scripted", "dance"]) == 2
+    assert "unknown scripted policy 'dance'" in capsys.readouterr().err
+    assert main(["run-policy", "--env", "gaze", "--scripted", "still", "--family", "nav-convex"]) == 2
+    assert "no reward family 'nav-convex' for gaze" in capsys.readouterr().err

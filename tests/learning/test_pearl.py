@@ -98,7 +98,18 @@ def test_meta_training_smoke():
     )
     result = meta_train(config, "pearl", seed=0)
     final = result["final"]
-    assert set(final) == {"adapted_return", "prior_return", "posterior_mean_spread", "kl_to_prior"}
+    assert set(final) == {
+        "adapted_return",
+        "prior_return",
+        "adapted",
+        "prior",
+        "posterior_means",
+        "posterior_mean_spread",
+        "kl_to_prior",
+        "updates",
+    }
+    assert np.shape(final["adapted"]) == np.shape(final["prior"]) == (2, config.evaluation_worlds)
+    assert np.shape(final["posterior_means"]) == (2, config.latent) and final["updates"] == 4
     assert len(final["posterior_mean_spread"]) == len(final["kl_to_prior"]) == config.latent
     assert min(final["kl_to_prior"]) >= 0.0
 
@@ -137,5 +148,35 @@ def test_meta_tests_leave_the_training_worlds_alone():
     env.reset(seed=11)
     agent = PEARL(int(np.prod(env.observation_space.shape)), 2, dataclasses.replace(config.pearl, latent=config.latent))
     before = env.np_random.bit_generator.state
-    meta_rl.meta_test(agent, env, [env.task], config, np.random.default_rng(0))
+    first = meta_rl.meta_test(agent, env, [env.task], config, seed=0, worlds=2)
     assert env.np_random.bit_generator.state == before  # training resets draw the worlds they would have drawn
+    again = meta_rl.meta_test(agent, AriGazeEnv(), [env.task], config, seed=0, worlds=2)
+    assert first["adapted"] == again["adapted"] and first["prior"] == again["prior"]  # common worlds
+
+
+def test_oracle_sees_the_task_and_is_scored_on_common_worlds():
+    from ari_twin.learning.envs.point_robot import PointRobotEnv
+    from ari_twin.learning.experiments import meta_rl
+
+    config = MetaConfig(
+        iterations=2,
+        gradient_steps=2,
+        train_tasks=3,
+        test_tasks=2,
+        tasks_per_iteration=1,
+        batch_size=4,
+        meta_batch=2,
+        eval_every=1,
+        evaluation_worlds=3,
+        pearl=PEARLConfig(**SMALL),
+    )
+    seen = []
+
+    def describe(angle: float) -> np.ndarray:
+        seen.append(angle)
+        return np.array([np.cos(angle), np.sin(angle)])
+
+    result = meta_rl.oracle_train(config, PointRobotEnv(), [0.1, 1.0, 2.0], [0.5, 2.5], describe, seed=0)
+    assert {0.1, 1.0, 2.0, 0.5, 2.5} <= set(seen)
+    assert np.shape(result["final"]["returns"]) == (2, 3) and result["final"]["updates"] == 4
+    assert [entry[0] for entry in result["curve"]] == [1, 2]

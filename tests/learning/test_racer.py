@@ -83,12 +83,3 @@ def test_episode_seeds_are_distinct_across_runs_and_episodes():
     seeds = {episode_seed(0, run, episode) for run in range(10) for episode in range(37 * 40)}
     assert len(seeds) == 10 * 37 * 40  # D6.5's 37 tasks of 40 episodes, 10 runs
     assert episode_seed(0, 1, 2) == episode_seed(0, 1, 2) != episode_seed(1, 1, 2)
-
-
-def test_holm_correction_known_values():
-    from ari_twin.learning.experiments.racer_transfer import holm_correct
-
-    tests = {"a": {"p": 0.01}, "b": {"p": 0.04}, "c": {"p": 0.03}}
-    holm_correct(tests)
-    # sorted p 0.01, 0.03, 0.04 -> 3 x 0.01, max(0.03, 2 x 0.03), max(0.06, 1 x 0.04)
-    assert [tests[k]["p_holm"] for k in "acb"] == pytest.approx([0.03, 0.06, 0.06])
