@@ -10,6 +10,7 @@ BENCHMARKS = (
     "world",
     "learning",
     "social_envs",
+    "stacked_seeds",
 )
 
 for name in BENCHMARKS:

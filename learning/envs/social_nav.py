@@ -10,7 +10,8 @@ far wall (yaw pi); its goal is drawn x ~ U(0, 2), y ~ U(0, 10) at every reset.
   People walk at 0.9-1.4 m/s, so ARI cannot outrun them. A step lasts 0.2 s; an episode 200 steps (40 s).
 - Observation (38,) float32, SI units: people positions (5, 2) [m], velocities (5, 2) [m/s],
   orientations (5, 2) as (cos, sin); ARI's forward speed [m/s] and yaw rate [rad/s], position (2,) [m],
-  heading (cos, sin), goal (2,) [m].
+  heading (cos, sin), goal (2,) [m]. With `frame="robot"` the people's positions, velocities and
+  orientations and the goal are given in ARI's frame (x ahead, y left) instead; ARI's own pose stays.
 - Reward components (eqs. 5.28-5.35, `social_rewards`), in `info["reward_components"]`; the task is a
   convex combination. At the end of an episode `info["metrics"]` holds the navigation metrics.
 Episodes are not cut short at the goal (the task may reward staying there); success is reaching it
@@ -20,11 +21,12 @@ Episodes are not cut short at the goal (the task may reward staying there); succ
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, Literal
 
 import gymnasium as gym
 import numpy as np
 
+from ari_twin.base.geometry import rot2d, world_to_local
 from ari_twin.controllers.diff_drive import Twist
 from ari_twin.learning.envs.reward_families import Task
 from ari_twin.learning.envs.social_rewards import (
@@ -53,6 +55,7 @@ class SocialNavConfig(TwinEnvConfig):
     """The navigation environment: TwinEnvConfig's fields and the reward thresholds."""
 
     rewards: SocialRewardParameters = field(default_factory=SocialRewardParameters)
+    frame: Literal["world", "robot"] = "world"  # people and goal in room coordinates (D6.5) or in ARI's frame
 
     def world(self) -> WorldConfig:
         """An empty 15 x 10 m room, people who only walk, ARI at (14, 5) facing -x."""
@@ -136,7 +139,11 @@ class AriSocialNavEnv(TwinEnv):
     def _observe(self) -> np.ndarray:
         crowd, twin = self.twin.crowd, self.twin
         pose, twist = twin.robot_pose(), twin.base_twist()
-        orientation = np.stack([np.cos(crowd.heading), np.sin(crowd.heading)], -1)
         robot = np.array([twist.linear_m_s, twist.angular_rad_s, pose[0], pose[1], np.cos(pose[2]), np.sin(pose[2])])
-        parts = [crowd.position.ravel(), crowd.velocity.ravel(), orientation.ravel(), robot, self.goal]
+        positions, velocities, headings, goal = crowd.position, crowd.velocity, crowd.heading, self.goal
+        if self.config.frame == "robot":  # people, their motion and the goal as ARI sees them (x ahead, y left)
+            positions, goal = world_to_local(pose, positions), world_to_local(pose, goal)
+            velocities, headings = velocities @ rot2d(float(pose[2])), headings - pose[2]
+        orientation = np.stack([np.cos(headings), np.sin(headings)], -1)
+        parts = [positions.ravel(), velocities.ravel(), orientation.ravel(), robot, goal]
         return np.concatenate(parts).astype(np.float32)

@@ -24,7 +24,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ari_twin.base.errors import ConfigError
-from ari_twin.base.geometry import wrap_angle
+from ari_twin.base.geometry import local_to_world, wrap_angle
 from ari_twin.learning.envs.gaze import AriGazeEnv, split_observation
 from ari_twin.learning.envs.social_nav import GOAL_RADIUS_M, AriSocialNavEnv
 from ari_twin.learning.envs.twin_env import TwinEnv
@@ -143,11 +143,16 @@ def _first(*choices: np.ndarray | None) -> np.ndarray:
     return next(c for c in choices if c is not None)
 
 
-def _nav_parts(obs: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """People positions (N, 2), ARI's pose (x, y, yaw) and the goal (2,) from a navigation observation."""
+def _nav_parts(obs: np.ndarray, frame: str) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """People positions (N, 2), ARI's pose (x, y, yaw) and the goal (2,), in the room's frame, from a
+    navigation observation given in `frame` ("world" or "robot")."""
     n = (len(obs) - 8) // 6
     robot = obs[6 * n : 6 * n + 6]
-    return obs[: 2 * n].reshape(n, 2), np.array([robot[2], robot[3], np.arctan2(robot[5], robot[4])]), obs[-2:]
+    pose = np.array([robot[2], robot[3], np.arctan2(robot[5], robot[4])])
+    people, goal = obs[: 2 * n].reshape(n, 2), obs[-2:]
+    if frame == "robot":
+        people, goal = local_to_world(pose, people), local_to_world(pose, goal)
+    return people, pose, goal
 
 
 def _drive(pose: np.ndarray, direction: np.ndarray, speed: float) -> np.ndarray:
@@ -156,11 +161,11 @@ def _drive(pose: np.ndarray, direction: np.ndarray, speed: float) -> np.ndarray:
     return np.array([np.clip(2.0 * bearing, -1, 1), speed * max(0.0, np.cos(bearing)) ** 4])
 
 
-def _nav_policy(name: str, kind: str, p: list[float]) -> ScriptedPolicy:
+def _nav_policy(name: str, kind: str, p: list[float], frame: str) -> ScriptedPolicy:
     speed = p[0]
 
     def go(obs: np.ndarray, stop: bool, social: bool) -> np.ndarray:
-        people, pose, goal = _nav_parts(obs)
+        people, pose, goal = _nav_parts(obs, frame)
         to_goal = goal - pose[:2]
         if stop and np.hypot(*to_goal) < 0.6 * GOAL_RADIUS_M:
             return np.zeros(2)
@@ -173,7 +178,7 @@ def _nav_policy(name: str, kind: str, p: list[float]) -> ScriptedPolicy:
         return _drive(pose, direction, speed)
 
     def flee(obs: np.ndarray) -> np.ndarray:
-        people, pose, _ = _nav_parts(obs)
+        people, pose, _ = _nav_parts(obs, frame)
         nearest = people[np.argmin(np.hypot(*(people - pose[:2]).T))] if len(people) else pose[:2] - 1.0
         return _drive(pose, pose[:2] - nearest, speed)
 
@@ -235,7 +240,7 @@ def scripted_policy(env: TwinEnv, name: str) -> ScriptedPolicy:
     if isinstance(env, AriGazeEnv):
         return _gaze_policy(env, name, kind, p)
     if isinstance(env, AriSocialNavEnv):
-        return _nav_policy(name, kind, p)
+        return _nav_policy(name, kind, p, env.config.frame)
     raise ConfigError(f"no scripted policies for {type(env).__name__}")
 
 

@@ -14,14 +14,16 @@ scripted references (still, random, best fixed, best per task) come from the hea
 the same list. Scores are normalised as (R - R_random) / (R_oracle - R_random); comparisons are paired by
 training seed, Holm-corrected within a family; the posterior diagnostic gives the effective rank of the
 posterior means across test tasks and how well they predict the task (leave-one-out R^2).
-Writes per family `results.json` (summary, comparisons, runs), `meta_test.png`, the RBF-PEARL seed-0
-policy `policy_rbf.pt`, and adds the family's verdicts to `results/verdicts.json` (`--verdicts`).
+Writes per family `results.json` (summary, comparisons, runs), `meta_test.png`, every RBF-PEARL seed's policy
+(`runs/policy_rbf_seed<s>.pt`, not committed), copies the best seed's to `results/checkpoints/` (`--checkpoints`,
+e.g. `nav_rbf_pearl.pt`), and adds the family's verdicts to `results/verdicts.json` (`--verdicts`).
 """
 
 from __future__ import annotations
 
 import dataclasses
 import json
+import shutil
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -36,7 +38,7 @@ from ari_twin.learning.evaluation.posterior import posterior_diagnostic, task_de
 from ari_twin.learning.evaluation.statistics import holm_correct, normalised_score, paired_comparison
 from ari_twin.learning.evaluation.verdicts import update_verdicts, verdict
 from ari_twin.learning.experiments import meta_rl
-from ari_twin.learning.experiments.entry import experiment_parser, parse_config, start_run
+from ari_twin.learning.experiments.entry import exact_command, experiment_parser, parse_config, start_run
 from ari_twin.learning.experiments.families import FAMILIES, RewardFamily
 from ari_twin.learning.experiments.meta_rl import MetaConfig
 from ari_twin.learning.experiments.plotting import new_axes, save_figure
@@ -125,9 +127,9 @@ def _pearl_job(config: SocialMetaConfig, name: str, conditioning: str, seed: int
         fidelity: meta_rl.meta_test(agent, family.make_env(fidelity=fidelity), paired, meta, seed, 1)["adapted"]
         for fidelity in ("fast", "physics")
     }
-    if conditioning == "rbf" and seed == min(meta.seeds):
-        metadata = {"env": family.env, "family": family.family, "experiment": name}
-        agent.save_policy(out / name / "policy_rbf.pt", metadata)
+    if conditioning == "rbf":
+        metadata = {"env": family.env, "family": family.family, "experiment": name, "seed": seed}
+        agent.save_policy(_policy_path(out, name, seed), metadata)
     return result
 
 
@@ -154,6 +156,37 @@ def _job(args: tuple) -> tuple[str, str, int, dict]:
 
 def _run_path(out: Path, name: str, method: str, seed: int) -> Path:
     return out / name / "runs" / f"{method}_seed{seed}.json"
+
+
+def _policy_path(out: Path, name: str, seed: int) -> Path:
+    return out / name / "runs" / f"policy_rbf_seed{seed}.pt"
+
+
+def publish_best_policy(out: Path, name: str, returns: dict[int, float], folder: Path) -> Path | None:
+    """Copy the RBF-PEARL policy of the seed with the best final return to `folder`/<family>_rbf_pearl.pt
+    (e.g. nav_rbf_pearl.pt) and record its seed and return in `folder`/checkpoints.json. A committed policy
+    whose seed file is no longer here is kept unless a better one is found."""
+    available = {s: r for s, r in returns.items() if _policy_path(out, name, s).is_file()}
+    if not available:
+        return None
+    best = max(available, key=lambda s: available[s])
+    target = folder / f"{name.removesuffix('-convex').replace('-', '_')}_rbf_pearl.pt"
+    index_path = folder / "checkpoints.json"
+    index = json.loads(index_path.read_text()) if index_path.is_file() else {}
+    kept = index.get(target.name)
+    if kept and kept["seed"] not in available and kept["mean_return"] >= available[best]:
+        return target
+    with atomic_output(target) as tmp:
+        shutil.copyfile(_policy_path(out, name, best), tmp)
+    index[target.name] = {"family": name, "seed": best, "mean_return": available[best]}
+    with atomic_output(index_path) as tmp:
+        tmp.write_text(json.dumps(index, indent=2))
+    return target
+
+
+def runs_done(runs: dict) -> list[tuple[str, str, int]]:
+    """(family, method, seed) of every finished job in `runs`."""
+    return [(name, m, s) for name, methods in runs.items() for m, seeds in methods.items() for s in seeds]
 
 
 def load_references(path: Path, name: str, tasks: list, worlds: int) -> dict[str, np.ndarray]:
@@ -240,14 +273,16 @@ def main() -> None:
     parser = experiment_parser(__doc__, Path("results/meta_social"), SocialMetaConfig)
     parser.add_argument("--references", type=Path, default=Path("results/headroom/references.json"))
     parser.add_argument("--verdicts", type=Path, default=Path("results/verdicts.json"))
+    parser.add_argument("--checkpoints", type=Path, default=Path("results/checkpoints"), help="best policies go here")
     parser.add_argument("--restart", action="store_true", help="run every job again (default: resume)")
+    parser.add_argument("--analyse-only", action="store_true", help="summarise the finished jobs; train nothing")
     args, config = parse_config(parser, SocialMetaConfig)
     meta = config.meta
     references = {
         name: load_references(args.references, name, experiment_tasks(name, meta)[1], meta.evaluation_worlds)
         for name in config.experiments
     }  # before any training: a missing reference file fails now
-    command = start_run(args.out, config)
+    command = exact_command() if args.analyse_only else start_run(args.out, config)
     methods = [*meta.conditionings, *(["oracle"] if config.oracle else [])]
     seeds = sorted({*meta.seeds, *config.sac_200_seeds})  # seed by seed: an interrupted run has whole seeds
     jobs = [
@@ -264,13 +299,15 @@ def main() -> None:
             runs[name].setdefault(method, {})[seed] = json.loads(path.read_text())
         else:
             pending.append((config, name, method, seed, args.out))
-    print(f"{len(jobs) - len(pending)} of {len(jobs)} jobs already done; running {len(pending)}")
+    if args.analyse_only:
+        pending = []  # the summary of what is there
+    print(f"{len(runs_done(runs))} of {len(jobs)} jobs already done; running {len(pending)}")
     for name, method, seed, result in tqdm(
         run_jobs(_job, pending, meta.workers, meta.ray_address), total=len(pending), desc="jobs", unit="job"
     ):
         runs[name].setdefault(method, {})[seed] = result
     verdicts = []
-    for name in config.experiments:
+    for name in [n for n in config.experiments if runs[n]]:
         folder = args.out / name
         test = experiment_tasks(name, meta)[1]
         descriptors = np.array([describer(FAMILIES[name])(t) for t in test])
@@ -281,6 +318,8 @@ def main() -> None:
             payload = {"summary": summary, "comparisons": tests, "command": command, "runs": runs[name]}
             tmp.write_text(json.dumps(payload, indent=2))
         plot_curves(name, runs[name], summary["references"], folder / "meta_test.png")
+        if "rbf" in runs[name]:
+            publish_best_policy(args.out, name, seed_means(runs[name])["rbf"], args.checkpoints)
         for method, values in summary.items():
             if isinstance(values, dict) and "return_mean" in values:
                 mean, score = values["return_mean"], values["normalised"]

@@ -192,3 +192,24 @@ def test_the_d65_gaze_scene_sees_0_4_by_0_3_of_the_scene_and_counts_t_p_in_frame
             before = info["faces_in_view"]
     assert kept
     np.testing.assert_allclose(kept, 2 - np.exp(-1.0), atol=1e-12)
+
+
+def test_the_robot_frame_observation_is_the_world_one_seen_from_ari():
+    world, robot = AriSocialNavEnv(), AriSocialNavEnv(frame="robot")
+    for env in (world, robot):
+        env.reset(seed=3)
+        for _ in range(8):
+            obs = env.step(np.array([0.6, 0.8]))[0]
+        env.last = obs
+    n = world.config.num_people
+    x, y, yaw = world.twin.robot_pose()
+    c, s = np.cos(yaw), np.sin(yaw)
+    to_local = np.array([[c, -s], [s, c]])  # columns: ARI's x and y axes in the world
+    people_world, people_robot = world.last[: 2 * n].reshape(n, 2), robot.last[: 2 * n].reshape(n, 2)
+    np.testing.assert_allclose(people_robot, (people_world - [x, y]) @ to_local, atol=1e-4)
+    np.testing.assert_allclose(robot.last[-2:], (world.last[-2:] - [x, y]) @ to_local, atol=1e-4)
+    velocity_world, velocity_robot = (o[2 * n : 4 * n].reshape(n, 2) for o in (world.last, robot.last))
+    np.testing.assert_allclose(velocity_robot, velocity_world @ to_local, atol=1e-4)
+    np.testing.assert_allclose(robot.last[6 * n : 6 * n + 6], world.last[6 * n : 6 * n + 6])  # ARI's own state
+    start, _ = AriSocialNavEnv(frame="robot").reset(seed=3)
+    assert start[-2] > 11.5  # at the start ARI faces the far wall, where the goal lies (x in [0, 2]): ahead

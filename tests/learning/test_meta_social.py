@@ -7,6 +7,7 @@ import subprocess
 import sys
 
 import imageio.v3 as iio
+import numpy as np
 import pytest
 
 from ari_twin.cli.main import main
@@ -39,43 +40,26 @@ TINY = {
 }
 
 
-def _run(module: str, *args: str) -> None:
-    subprocess.run(
-        [sys.executable, "-m", f"ari_twin.learning.experiments.{module}", *args],
-        check=True,
-        capture_output=True,
-        timeout=600,
-    )
+def _run(module: str, *args: str) -> subprocess.CompletedProcess:
+    command = [sys.executable, "-m", f"ari_twin.learning.experiments.{module}", *args]
+    return subprocess.run(command, check=True, capture_output=True, text=True, timeout=600)
+
+
+def _meta_social(out, *extra: str) -> subprocess.CompletedProcess:
+    """The tiny meta_social run in `out`, with the references and verdicts files of the fixture."""
+    references = str(out / "headroom" / "references.json")
+    common = ["--config", str(out / "tiny.json"), "--references", references, "--verdicts", str(out / "verdicts.json")]
+    common += ["--checkpoints", str(out / "checkpoints")]
+    return _run("meta_social", *common, "--out", str(out), *extra)
 
 
 @pytest.fixture(scope="module")
 def trained(tmp_path_factory):
     out = tmp_path_factory.mktemp("meta_social")
-    references = out / "headroom"
-    _run(
-        "headroom",
-        "--families",
-        "nav-convex",
-        "--test-tasks",
-        "3",
-        "--selection-worlds",
-        "2",
-        "--evaluation-worlds",
-        "2",
-        "--out",
-        str(references),
-    )
-    config = out / "tiny.json"
-    config.write_text(json.dumps(TINY))
-    common = [
-        "--config",
-        str(config),
-        "--references",
-        str(references / "references.json"),
-        "--verdicts",
-        str(out / "verdicts.json"),
-    ]
-    _run("meta_social", *common, "--out", str(out))
+    small = {"--families": "nav-convex", "--test-tasks": "3", "--selection-worlds": "2", "--evaluation-worlds": "2"}
+    _run("headroom", *[part for flag in small.items() for part in flag], "--out", str(out / "headroom"))
+    (out / "tiny.json").write_text(json.dumps(TINY))
+    _meta_social(out)
     return out
 
 
@@ -93,36 +77,31 @@ def test_entry_point_writes_results_comparisons_verdicts_and_a_policy(trained):
     verdicts = json.loads((trained / "verdicts.json").read_text())
     assert {v["verdict"] for v in verdicts} <= {"reproduced", "not_reproduced", "reversed"}
     assert {v["claim"] for v in verdicts} == set(results["comparisons"])
-    for name in ("meta_test.png", "policy_rbf.pt", "runs/rbf_seed1.json", "runs/oracle_seed0.json"):
+    for name in ("meta_test.png", "runs/policy_rbf_seed1.pt", "runs/rbf_seed1.json", "runs/oracle_seed0.json"):
         assert (trained / "nav-convex" / name).stat().st_size > 0
+    index = json.loads((trained / "checkpoints" / "checkpoints.json").read_text())
+    best = max(
+        (0, 1),
+        key=lambda s: np.mean(
+            json.loads((trained / "nav-convex" / "runs" / f"rbf_seed{s}.json").read_text())["final"]["adapted"]
+        ),
+    )
+    assert index["nav_rbf_pearl.pt"]["seed"] == best and (trained / "checkpoints" / "nav_rbf_pearl.pt").is_file()
     assert json.loads((trained / "config.json").read_text())["meta"]["iterations"] == 1
 
 
-def test_a_rerun_resumes_from_the_finished_jobs(trained):
+def test_a_rerun_resumes_from_the_finished_jobs_and_analyse_only_trains_nothing(trained):
     before = (trained / "nav-convex" / "runs" / "rbf_seed0.json").stat().st_mtime_ns
-    common = ["--config", str(trained / "tiny.json"), "--references", str(trained / "headroom" / "references.json")]
-    result = subprocess.run(
-        [
-            sys.executable,
-            "-m",
-            "ari_twin.learning.experiments.meta_social",
-            *common,
-            "--verdicts",
-            str(trained / "verdicts.json"),
-            "--out",
-            str(trained),
-        ],
-        check=True,
-        capture_output=True,
-        text=True,
-        timeout=600,
-    )
-    assert "6 of 6 jobs already done; running 0" in result.stdout
+    assert "6 of 6 jobs already done; running 0" in _meta_social(trained).stdout
     assert (trained / "nav-convex" / "runs" / "rbf_seed0.json").stat().st_mtime_ns == before
+    (trained / "nav-convex" / "runs" / "sac_200_seed1.json").unlink()
+    assert "5 of 6 jobs already done; running 0" in _meta_social(trained, "--analyse-only").stdout
+    summary = json.loads((trained / "nav-convex" / "results.json").read_text())["summary"]
+    assert summary["sac_200"]["seeds"] == 1 and summary["rbf"]["seeds"] == 2
 
 
 def test_run_policy_renders_an_episode_with_metrics(trained, tmp_path):
-    policy = trained / "nav-convex" / "policy_rbf.pt"
+    policy = trained / "checkpoints" / "nav_rbf_pearl.pt"
     run = PolicyRun(checkpoint=policy, env="social-nav", exploration_steps=10, episode_steps=12)
     path, summary = record_video(run, tmp_path / "nav.mp4")
     assert summary["steps"] == 12 and set(summary["metrics"]) >= {"success", "collision_rate", "path_length_m"}
@@ -132,7 +111,7 @@ def test_run_policy_renders_an_episode_with_metrics(trained, tmp_path):
 
 def test_a_checkpoint_of_another_environment_is_a_clear_error(trained, tmp_path, capsys):
     with pytest.raises(CheckpointError, match="trained on 'social-nav', not 'gaze'"):
-        load_pearl(trained / "nav-convex" / "policy_rbf.pt", "gaze")
+        load_pearl(trained / "checkpoints" / "nav_rbf_pearl.pt", "gaze")
     wrong = tmp_path / "wrong.pt"
     PEARL(7, 2, PEARLConfig(latent=3, hidden=(8,), encoder_hidden=(8,))).save_policy(wrong, {"env": "gaze"})
     status = main(["run-policy", str(wrong), "--env", "gaze", "--video", str(tmp_path / "x.mp4")])
@@ -141,7 +120,7 @@ def test_a_checkpoint_of_another_environment_is_a_clear_error(trained, tmp_path,
 
 
 def test_run_policy_scores_a_checkpoint_and_references_on_the_same_worlds(trained, capsys):
-    policy = trained / "nav-convex" / "policy_rbf.pt"
+    policy = trained / "checkpoints" / "nav_rbf_pearl.pt"
     status = main(["run-policy", str(policy), "--env", "social-nav", "--episodes", "3", "--seed", "7", "--json"])
     assert status == 0
     learned = json.loads(capsys.readouterr().out)

@@ -97,3 +97,13 @@ def test_bad_policy_names_fail_with_one_line():
             scripted_policy(env, name)
     with pytest.raises(ConfigError, match="unknown"):
         scripted_policy(make_ari_env("social-nav"), "sweep")
+
+
+def test_navigation_scripts_act_the_same_whichever_frame_the_observation_is_in():
+    world, robot = (
+        make_ari_env("social-nav", episode_steps=30),
+        make_ari_env("social-nav", episode_steps=30, frame="robot"),
+    )
+    a = run_episode(world, scripted_policy(world, "social-go-to-goal:1"), 9)
+    b = run_episode(robot, scripted_policy(robot, "social-go-to-goal:1"), 9)
+    np.testing.assert_allclose(a.components, b.components, atol=1e-4)
