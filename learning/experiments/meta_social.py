@@ -16,7 +16,7 @@ training seed, Holm-corrected within a family; the posterior diagnostic gives th
 posterior means across test tasks and how well they predict the task (leave-one-out R^2).
 Writes per family `results.json` (summary, comparisons, runs), `meta_test.png`, every RBF-PEARL seed's policy
 (`runs/policy_rbf_seed<s>.pt`, not committed), copies the best seed's to `results/checkpoints/` (`--checkpoints`,
-e.g. `nav_rbf_pearl.pt`), and adds the family's verdicts to `results/verdicts.json` (`--verdicts`).
+e.g. `nav_rbf_pearl.pt`), and adds the family's verdicts to `results/verdicts.json` (`--verdicts`; both beside `--out`).
 """
 
 from __future__ import annotations
@@ -223,7 +223,15 @@ def summarise(runs: dict, references: dict[str, np.ndarray], descriptors: np.nda
     low = float(references["random"].mean())
     high = float(np.mean(list(per_seed["oracle"].values()))) if "oracle" in per_seed else float("nan")
     per_task_best = float(references["best-per-task"].mean())
-    summary: dict = {"references": {k: float(v.mean()) for k, v in references.items()}, "oracle_return": high}
+    means = {k: float(v.mean()) for k, v in references.items()}
+    summary: dict = {
+        "references": means,
+        "oracle_return": high,
+        "references_normalised": {k: float(normalised_score(v, low, high)) for k, v in means.items()},
+        "references_normalised_by_best_per_task": {
+            k: float(normalised_score(v, low, per_task_best)) for k, v in means.items()
+        },
+    }
     for method, values in per_seed.items():
         mean = float(np.mean(list(values.values())))
         entry: dict = {
@@ -272,11 +280,13 @@ def main() -> None:
     """Command line: run (or resume) every job in parallel processes; write results, plots and verdicts."""
     parser = experiment_parser(__doc__, Path("results/meta_social"), SocialMetaConfig)
     parser.add_argument("--references", type=Path, default=Path("results/headroom/references.json"))
-    parser.add_argument("--verdicts", type=Path, default=Path("results/verdicts.json"))
-    parser.add_argument("--checkpoints", type=Path, default=Path("results/checkpoints"), help="best policies go here")
+    parser.add_argument("--verdicts", type=Path, default=None, help="default: OUT/../verdicts.json")
+    parser.add_argument("--checkpoints", type=Path, default=None, help="best policies (default: OUT/../checkpoints)")
     parser.add_argument("--restart", action="store_true", help="run every job again (default: resume)")
     parser.add_argument("--analyse-only", action="store_true", help="summarise the finished jobs; train nothing")
     args, config = parse_config(parser, SocialMetaConfig)
+    args.verdicts = args.verdicts or args.out.parent / "verdicts.json"
+    args.checkpoints = args.checkpoints or args.out.parent / "checkpoints"
     meta = config.meta
     references = {
         name: load_references(args.references, name, experiment_tasks(name, meta)[1], meta.evaluation_worlds)

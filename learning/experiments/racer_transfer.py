@@ -207,9 +207,10 @@ def analyse(config: RacerTransferConfig, out: Path, verdicts: Path) -> dict:
 def main() -> None:
     """Command line: a config file (e.g. a run's saved config.json) and/or flags overriding its fields."""
     parser = experiment_parser(__doc__, Path("results/racer_transfer"), RacerTransferConfig)
-    parser.add_argument("--verdicts", type=Path, default=Path("results/verdicts.json"), help="verdicts file to update")
+    parser.add_argument("--verdicts", type=Path, default=None, help="default: OUT/../verdicts.json")
     parser.add_argument("--analyse-only", action="store_true", help="redo summary, plot and verdicts from returns.json")
     args, config = parse_config(parser, RacerTransferConfig)
+    args.verdicts = args.verdicts or args.out.parent / "verdicts.json"
     if args.analyse_only:
         summary = analyse(config, args.out, args.verdicts)
     else:

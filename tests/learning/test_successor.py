@@ -112,15 +112,18 @@ def test_experiment_smoke_in_a_subprocess(tmp_path):
         "--workers",
         "1",
         "--out",
-        str(tmp_path),
+        str(tmp_path / "racer"),
     ]
     subprocess.run(command, check=True, capture_output=True, timeout=300)
-    summary = json.loads((tmp_path / "summary.json").read_text())
+    summary = json.loads((tmp_path / "racer" / "summary.json").read_text())
     assert set(summary["agents"]) == {"QL", "SF-QL", "SFR-QL"}
-    assert (tmp_path / "returns.png").stat().st_size > 0
-    config = json.loads((tmp_path / "config.json").read_text())
+    assert (tmp_path / "racer" / "returns.png").stat().st_size > 0
+    verdicts = json.loads((tmp_path / "verdicts.json").read_text())  # beside --out, never in the repository
+    assert [v["claim"] for v in verdicts] == ["racer: SFR-QL > QL", "racer: QL > SF-QL", "racer: SFR-QL > SF-QL"]
+    config = json.loads((tmp_path / "racer" / "config.json").read_text())
     assert config["tasks"] == 2
-    assert len(list((tmp_path / "tensorboard").glob("*_run*/events.out.tfevents.*"))) == 6  # 3 agents x 2 runs
+    events = (tmp_path / "racer" / "tensorboard").glob("*_run*/events.out.tfevents.*")
+    assert len(list(events)) == 6  # 3 agents x 2 runs
 
 
 def test_results_do_not_depend_on_where_jobs_run(tmp_path):
