@@ -10,7 +10,8 @@ references), so their episodes are run once and scored under any task (`Episode.
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass
 from typing import Literal, Protocol
 
@@ -21,6 +22,16 @@ from ari_twin.learning.envs.task_conditioned import TaskConditionedEnv
 
 Split = Literal["evaluation", "selection", "exploration"]
 SPLIT_ENTROPY = {"evaluation": 0xE7A1_0001, "selection": 0x5E1E_0002, "exploration": 0xE8B1_0003}  # fixed
+
+
+@contextmanager
+def kept_generator(env: TaskConditionedEnv) -> Iterator[None]:
+    """Run the block, then give the env back the generator it had: the block's resets leave no trace."""
+    saved = env.np_random
+    try:
+        yield
+    finally:
+        env.np_random = saved
 
 
 def world_seeds(split: Split, count: int, base: int = 0) -> list[int]:
@@ -70,8 +81,7 @@ def run_episode(
     env: TaskConditionedEnv, policy: Policy | Callable[[np.ndarray], np.ndarray], seed: int, task: Task | None = None
 ) -> Episode:
     """One episode on world `seed` (with `task` if given); the env's generator is restored afterwards."""
-    saved = env.np_random
-    try:
+    with kept_generator(env):
         if task is not None:
             env.set_task(task)
         if hasattr(policy, "reset"):
@@ -86,8 +96,6 @@ def run_episode(
             rewards.append(float(reward))
             components.append(list(info.get("reward_components", {}).values()))
             done = terminated or truncated
-    finally:
-        env.np_random = saved
     names = tuple(getattr(env, "components", ()))
     return Episode(
         seed, np.array(rewards), np.array(components).reshape(len(rewards), -1), info.get("metrics", {}), names

@@ -15,7 +15,7 @@ from ari_twin.base.errors import ConfigError
 from ari_twin.learning.envs import ARI_ENVS
 from ari_twin.learning.envs.task_conditioned import TaskConditionedEnv
 from ari_twin.learning.envs.twin_env import TwinEnv
-from ari_twin.learning.evaluation.episodes import Policy, world_seeds
+from ari_twin.learning.evaluation.episodes import Policy, kept_generator, world_seeds
 from ari_twin.learning.evaluation.scripted import BEST_FIXED, scripted_policy
 from ari_twin.learning.experiments.families import FAMILIES
 from ari_twin.learning.experiments.rollouts import action_scale, infer_task
@@ -49,13 +49,9 @@ def adapt(
     """The agent adapted to env's current task: it explores exploration world number `world` (common to every
     method) with prior draws from (seed, world); returns the policy and the posterior variance (d,).
     The env's generator is restored afterwards."""
-    saved = env.np_random
-    try:
+    with kept_generator(env):
         env.reset(seed=world_seeds("exploration", 1, base=world)[0])
-        rng = np.random.default_rng([seed, world])
-        mean, variance = infer_task(agent, env, exploration_steps, rng)
-    finally:
-        env.np_random = saved
+        mean, variance = infer_task(agent, env, exploration_steps, np.random.default_rng([seed, world]))
     return LatentPolicy(agent, mean, action_scale(env)), variance
 
 

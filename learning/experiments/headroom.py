@@ -77,11 +77,11 @@ def _episodes_job(args: tuple) -> tuple[tuple, str, np.ndarray]:
     return key, name, np.stack([run_episode(env, policy, seed).components for seed in seeds])
 
 
-def score(components: np.ndarray, family: RewardFamily, tasks: list) -> np.ndarray:
-    """Returns (tasks, worlds) of episodes' components (worlds, T, C) under every task of a family."""
-    env_ranges = family.make_env().task_input_ranges()
+def score(components: np.ndarray, tasks: list, ranges: np.ndarray | None) -> np.ndarray:
+    """Returns (tasks, worlds) of episodes' components (worlds, T, C) under every task, the components scaled
+    by `ranges` (C, 2) first when the family's env does (`task_input_ranges()`)."""
     flat = components.reshape(-1, components.shape[-1])
-    inputs = scale_components(flat, env_ranges)
+    inputs = scale_components(flat, ranges)
     return np.stack([task.rewards(inputs).reshape(components.shape[:2]).sum(axis=1) for task in tasks])
 
 
@@ -136,7 +136,8 @@ def main() -> None:
     for family_name, family in families.items():
         key = trajectory_key(family)
         tasks = family.tasks(config.test_tasks, "test")
-        scored = {name: score(c, family, tasks) for name, c in components[key].items()}
+        ranges = family.make_env().task_input_ranges()
+        scored = {name: score(c, tasks, ranges) for name, c in components[key].items()}
         split = config.selection_worlds
         result = headroom(
             {n: r[:, :split] for n, r in scored.items()},

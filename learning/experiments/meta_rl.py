@@ -25,7 +25,7 @@ import torch
 from tqdm import tqdm
 
 from ari_twin.learning.envs.task_conditioned import TaskConditionedEnv
-from ari_twin.learning.evaluation.episodes import run_episode, world_seeds
+from ari_twin.learning.evaluation.episodes import kept_generator, run_episode, world_seeds
 from ari_twin.learning.evaluation.policies import LatentPolicy, adapt
 from ari_twin.learning.experiments.rollouts import action_scale, rollout, transition_vector
 from ari_twin.learning.experiments.tensorboard import log_scalars
@@ -211,22 +211,20 @@ def sac_200(config: MetaConfig, env: TaskConditionedEnv, tasks: list[Any], seed:
     scale = action_scale(env)
     reward_scale = config.pearl.reward_scale
     seeds = world_seeds("evaluation", config.evaluation_worlds)
-    saved = env.np_random
     returns = []
     for k, task in enumerate(tasks):
         env.set_task(task)
         sac_config = SACConfig(hidden=config.pearl.hidden, batch_size=config.batch_size)
         agent = SAC(obs_size, action_size, sac_config, seed=seed)
         buffer = _transitions(obs_size, action_size, config.exploration_steps)
-        obs, _ = env.reset(seed=world_seeds("exploration", 1, base=k)[0])
-        for _ in range(config.exploration_steps):
-            action = rng.uniform(-1, 1, action_size)
-            next_obs, reward, terminated, truncated, _ = env.step(scale * action)
-            buffer.add(
-                obs=obs, action=action, reward=reward_scale * float(reward), next_obs=next_obs, done=float(terminated)
-            )
-            obs = env.reset()[0] if terminated or truncated else next_obs
-        env.np_random = saved
+        with kept_generator(env):
+            obs, _ = env.reset(seed=world_seeds("exploration", 1, base=k)[0])
+            for _ in range(config.exploration_steps):
+                action = rng.uniform(-1, 1, action_size)
+                next_obs, reward, terminated, truncated, _ = env.step(scale * action)
+                reward = reward_scale * float(reward)
+                buffer.add(obs=obs, action=action, reward=reward, next_obs=next_obs, done=float(terminated))
+                obs = env.reset()[0] if terminated or truncated else next_obs
         for _ in range(config.exploration_steps * config.sac_200_updates_per_observation):
             agent.update(buffer.sample(config.batch_size, rng))
         returns.append([run_episode(env, SACPolicy(agent, scale), s).total for s in seeds])
@@ -251,8 +249,9 @@ def oracle_train(
     env.reset(seed=seed)
     check_spaces("SAC", env.observation_space, env.action_space)
     obs_size, action_size = box_size(env.observation_space), box_size(env.action_space)
-    inputs = {id(t): describe(t).astype(np.float32) for t in [*train_tasks, *test_tasks]}
-    size = obs_size + len(next(iter(inputs.values())))
+    train_inputs = [describe(t).astype(np.float32) for t in train_tasks]
+    test_inputs = [describe(t).astype(np.float32) for t in test_tasks]
+    size = obs_size + len(train_inputs[0])
     sac_config = SACConfig(hidden=config.pearl.hidden, batch_size=config.batch_size * config.meta_batch)
     agent = SAC(size, action_size, sac_config, seed=seed)
     buffer = _transitions(size, action_size, config.replay_capacity * len(train_tasks))
@@ -261,7 +260,7 @@ def oracle_train(
     for iteration in tqdm(range(config.iterations), desc=f"oracle seed {seed}", leave=False):
         for task in rng.choice(len(train_tasks), config.tasks_per_iteration, replace=False):
             env.set_task(train_tasks[task])
-            task_input = inputs[id(train_tasks[task])]
+            task_input = train_inputs[task]
             for _ in range(2):  # as many episodes as PEARL collects per task (prior z, posterior z)
                 obs, _ = env.reset()
                 done = False
@@ -279,9 +278,9 @@ def oracle_train(
             final = iteration + 1 == config.iterations
             seeds = world_seeds("evaluation", config.evaluation_worlds if final else config.curve_worlds)
             returns = []
-            for task in test_tasks:
+            for task, task_input in zip(test_tasks, test_inputs):
                 env.set_task(task)
-                policy = SACPolicy(agent, scale, inputs[id(task)])
+                policy = SACPolicy(agent, scale, task_input)
                 returns.append([run_episode(env, policy, s).total for s in seeds])
             mean_return = float(np.mean(returns))
             curve.append(

@@ -320,7 +320,8 @@ def main() -> None:
     for name in [n for n in config.experiments if runs[n]]:
         folder = args.out / name
         test = experiment_tasks(name, meta)[1]
-        descriptors = np.array([describer(FAMILIES[name])(t) for t in test])
+        describe = describer(FAMILIES[name])
+        descriptors = np.array([describe(t) for t in test])
         summary = summarise(runs[name], references[name], descriptors)
         tests = claims(runs[name], references[name], name)
         verdicts += [verdict(test_result, claim) for claim, test_result in tests.items()]

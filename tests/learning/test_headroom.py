@@ -40,8 +40,8 @@ def test_offline_scores_equal_the_returns_the_env_gives_and_scoring_options_shar
     assert trajectory_key(family) != trajectory_key(FAMILIES["gaze-convex-d6.5"])
     tasks = family.tasks(2, "test")
     _, _, components = _episodes_job((trajectory_key(family), "sweep:1", [11, 12]))
-    offline = score(components[:, :40], family, tasks)  # the first 40 steps
     env = family.make_env(episode_steps=40)
+    offline = score(components[:, :40], tasks, env.task_input_ranges())  # the first 40 steps
     for k, task in enumerate(tasks):
         for w, seed in enumerate((11, 12)):
             assert offline[k, w] == pytest.approx(run_episode(env, scripted_policy(env, "sweep:1"), seed, task).total)
