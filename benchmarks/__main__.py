@@ -11,6 +11,7 @@ BENCHMARKS = (
     "learning",
     "social_envs",
     "stacked_seeds",
+    "nav_bench",
 )
 
 for name in BENCHMARKS:

@@ -10,7 +10,7 @@ from types import ModuleType
 from typing import NoReturn, Protocol, cast
 
 from ari_twin.base.errors import AriTwinError
-from ari_twin.cli import check_limits, demo, export_urdf, info, play_motion, render, retarget, run_policy
+from ari_twin.cli import check_limits, demo, export_urdf, info, nav_bench, play_motion, render, retarget, run_policy
 
 
 class Command(Protocol):
@@ -26,7 +26,17 @@ class Command(Protocol):
         """Do the work; returns the exit status."""
 
 
-_MODULES: tuple[ModuleType, ...] = (info, play_motion, export_urdf, retarget, check_limits, render, run_policy, demo)
+_MODULES: tuple[ModuleType, ...] = (
+    info,
+    play_motion,
+    export_urdf,
+    retarget,
+    check_limits,
+    render,
+    run_policy,
+    nav_bench,
+    demo,
+)
 COMMANDS: dict[str, Command] = {m.NAME: cast(Command, m) for m in _MODULES}
 
 

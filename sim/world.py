@@ -7,6 +7,7 @@ named with the prefix `ari/`; person k's bodies and landmark sites with `person{
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Literal, get_args
 
@@ -18,7 +19,15 @@ from ari_twin.base.errors import ConfigError
 from ari_twin.base.geometry import local_to_world, yaw_quat
 from ari_twin.models import ARI_XML
 from ari_twin.models.ari_v1 import FOOTPRINT_CENTRE_M, FOOTPRINT_HALF_M
-from ari_twin.sim.people.avatar import SEGMENTS, PersonLook, add_avatar, matrices_to_quats, pose_segments, sample_look
+from ari_twin.sim.people.avatar import (
+    SEGMENTS,
+    CrowdPose,
+    PersonLook,
+    add_avatar,
+    matrices_to_quats,
+    pose_segments,
+    sample_look,
+)
 from ari_twin.sim.people.crowd import Crowd, CrowdParameters, Rectangle
 from ari_twin.sim.simulation import Simulation, control_substeps
 
@@ -33,6 +42,7 @@ FURNITURE = {
     "table": ((0.6, 0.35), 0.74),
     "plant": ((0.25, 0.25), 1.3),
     "bench": ((0.9, 0.25), 0.45),
+    "partition": ((0.1, 1.2), 2.0),  # a 2.4 m length of wall, 0.2 m thick (the navigation doorway's halves)
 }
 
 
@@ -248,6 +258,8 @@ def build_world_mjcf(config: WorldConfig, looks: list[PersonLook]) -> mjcf.RootE
         pos=[0.3, 0.3, 2.45],
         xyaxes=_look_at_xyaxes((0.3, 0.3, 2.45), (lx * 0.55, ly * 0.55, 0.6)),
     )
+    wide = (lx - 0.25, ly / 2, WALL_HEIGHT_M - 0.1)  # under the ceiling by the east wall, wide-angle, looking in
+    world.add("camera", name="wide", pos=list(wide), fovy=75, xyaxes=_look_at_xyaxes(wide, (0.55 * lx, ly / 2, 0.0)))
     for k, piece in enumerate(config.furniture or ()):
         _add_furniture(world, piece, k)
 
@@ -332,6 +344,7 @@ class World:
         ).reshape(len(self.looks), len(SEGMENTS))
         self._people_every = control_substeps(self.config.control_dt_s, self.config.people_dt_s)
         self._periods = 0
+        self.people_source: Callable[[], CrowdPose] | None = None  # None: the world's own crowd moves the avatars
         self.sim.before_control_period.append(self._before_control_period)
         self.reset(self.config.seed)
 
@@ -354,15 +367,17 @@ class World:
 
     def _before_control_period(self) -> None:
         if self._periods % self._people_every == 0:
-            x, y, _ = self.sim.index.base_pose(self.data)
-            self.crowd.step(self.config.people_dt_s, self.robot_footprint(), np.array([x, y]))
+            if self.people_source is None:
+                x, y, _ = self.sim.index.base_pose(self.data)
+                self.crowd.step(self.config.people_dt_s, self.robot_footprint(), np.array([x, y]))
             self.place_people()
         self._periods += 1
 
     def place_people(self) -> None:
-        """Write every avatar segment's pose into the mocap bodies."""
+        """Write every avatar segment's pose (from the crowd, or `people_source` when set) into the mocap bodies."""
         if not self.looks:
             return
-        positions, rotations = pose_segments(self._heights, self._builds, self.crowd.pose())
+        pose = self.crowd.pose() if self.people_source is None else self.people_source()
+        positions, rotations = pose_segments(self._heights, self._builds, pose)
         self.data.mocap_pos[self.mocap.ravel()] = positions.reshape(-1, 3)
         self.data.mocap_quat[self.mocap.ravel()] = matrices_to_quats(rotations).reshape(-1, 4)

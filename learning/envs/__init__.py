@@ -27,6 +27,7 @@ ARI_ENVS = {
 }
 register(id="AriGaze-v0", entry_point=ARI_ENVS["gaze"])  # the env ends its own episodes (episode_steps)
 register(id="AriSocialNav-v0", entry_point=ARI_ENVS["social-nav"])
+register(id="AriCrowdNav-v0", entry_point="ari_twin.learning.navigation.crowd_env:AriCrowdNavEnv")
 
 
 def ari_env_class(name: str) -> type[TwinEnv]:

@@ -1,4 +1,4 @@
-"""Paired comparisons over seeds: mean difference, bootstrap CI, paired t and Wilcoxon, Holm's correction.
+"""Paired comparisons over seeds: mean difference, bootstrap CI, paired t and Wilcoxon, McNemar, Holm's correction.
 
 Every comparison here is paired: a[i] and b[i] were measured on the same worlds (common random numbers),
 so the test is on the differences a[i] - b[i].
@@ -52,6 +52,17 @@ def paired_comparison(a: np.ndarray, b: np.ndarray, seed: int = 0) -> dict[str, 
         "p_wilcoxon": p_w,
         "n": int(difference.size),
     }
+
+
+def mcnemar(a: np.ndarray, b: np.ndarray) -> dict[str, Any]:
+    """Exact McNemar test of paired binary outcomes (n,) (e.g. success per common episode): the discordant
+    pairs (a only, b only), the difference of rates a - b and the two-sided binomial p on the discordant pairs."""
+    a, b = np.asarray(a, bool), np.asarray(b, bool)
+    if a.shape != b.shape or a.ndim != 1 or a.size == 0:
+        raise ValueError(f"McNemar's test needs two equal-length series of outcomes, got {a.shape} and {b.shape}")
+    only_a, only_b = int(np.sum(a & ~b)), int(np.sum(~a & b))
+    p = float(stats.binomtest(only_a, only_a + only_b, 0.5).pvalue) if only_a + only_b else 1.0
+    return {"difference": float(a.mean() - b.mean()), "only_a": only_a, "only_b": only_b, "p": p, "n": int(a.size)}
 
 
 def holm_correct(tests: dict[str, dict]) -> None:

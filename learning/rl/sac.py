@@ -9,7 +9,7 @@ from __future__ import annotations
 
 from abc import ABC, abstractmethod
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any
 
@@ -17,7 +17,13 @@ import numpy as np
 import torch
 from torch import nn
 
-from ari_twin.learning.rl.checkpoint import CheckpointError, load_checkpoint, restore_modules, save_checkpoint
+from ari_twin.learning.rl.checkpoint import (
+    CheckpointError,
+    load_checkpoint,
+    read_checkpoint,
+    restore_modules,
+    save_checkpoint,
+)
 from ari_twin.learning.rl.networks import built_with, mlp
 
 LOG_STD_RANGE = (-20.0, 2.0)
@@ -228,3 +234,21 @@ class SAC(SoftActorCritic):
 
     def _identity(self) -> tuple[str, list[int]]:
         return "SAC", list(self.shape)
+
+    def save_policy(self, path: Path | str, metadata: dict | None = None) -> Path:
+        """Write what acting needs (the actor), the config and `metadata` (e.g. the env's config): a small file."""
+        state = {"actor": self.actor.state_dict(), "config": asdict(self.config), "metadata": dict(metadata or {})}
+        return save_checkpoint(path, "SAC-policy", list(self.shape), state)
+
+    @classmethod
+    def from_policy(cls, path: Path | str) -> tuple[SAC, dict]:
+        """An agent rebuilt from save_policy() (its critics untrained), and the metadata saved with it."""
+        state = read_checkpoint(path)
+        if state["kind"] != "SAC-policy":
+            raise CheckpointError(f"{path} holds a {state['kind']!r} checkpoint, not a SAC policy")
+        observations, actions = state["shape"]
+        config = dict(state["config"])
+        config["hidden"] = tuple(config["hidden"])
+        agent = cls(int(observations), int(actions), SACConfig(**config))
+        restore_modules(path, state, actor=agent.actor)
+        return agent, dict(state["metadata"])

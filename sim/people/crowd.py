@@ -66,6 +66,12 @@ class Rectangle:
         clamped = clamp(local, -np.asarray(self.half_size), np.asarray(self.half_size))
         return local_to_world((*self.centre, self.yaw), clamped)
 
+    def corners(self) -> np.ndarray:
+        """The four corners (4, 2) [m], counter-clockwise."""
+        hx, hy = self.half_size
+        local = np.array([[-hx, -hy], [hx, -hy], [hx, hy], [-hx, hy]])
+        return local_to_world((*self.centre, self.yaw), local)
+
     def contains(self, points: np.ndarray, margin: float = 0.0) -> np.ndarray:
         """Whether points (N, 2) lie within `margin` of the rectangle."""
         return row_norms(points - self.closest_points(points)) < margin + 1e-12

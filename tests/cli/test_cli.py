@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import subprocess
 import sys
@@ -10,6 +11,8 @@ import imageio.v3 as iio
 import pytest
 
 from ari_twin.cli.main import main
+from ari_twin.learning.navigation.crowd_env import CrowdNavConfig
+from ari_twin.learning.rl.sac import SAC, SACConfig
 from tests.conftest import FIXTURES
 
 
@@ -105,3 +108,37 @@ def test_demo_command_plays_the_demo_motions(tmp_path, capsys):
     assert main(["demo", "--out", str(out), "--width", "64", "--height", "48", "--fps", "2"]) == 0
     frames = list(iio.imiter(out))
     assert frames[0].shape == (48, 64, 3) and len(frames) > 10
+
+
+def test_nav_bench_prints_the_table_and_writes_the_scores(tmp_path, capsys):
+    out = tmp_path / "bench" / "orca.json"
+    args = ["nav-bench", "--policy", "orca", "--scenario", "frontal-approach", "--episodes", "2", "--visible"]
+    assert main([*args, "--json", str(out)]) == 0
+    printed = capsys.readouterr().out
+    assert "orca on frontal-approach (ARI's base, robot visible, fast fidelity), 2 episodes, seed 0" in printed
+    assert "success" in printed and f"wrote {out}" in printed
+    result = json.loads(out.read_text())
+    assert result["policy"] == "orca" and result["episodes"] == 2 and len(result["per_episode"]) == 2
+    assert result["setting"]["visible"] is True and result["setting"]["holonomic"] is False
+
+
+def test_nav_bench_video_shows_the_first_episode_in_the_mujoco_world(tmp_path, capsys):
+    out = tmp_path / "frontal.mp4"
+    args = ["nav-bench", "--policy", "go-to-goal", "--scenario", "frontal-approach", "--visible", "--video", str(out)]
+    assert main(args) == 0
+    assert "go-to-goal on frontal-approach: success after" in capsys.readouterr().out
+    frames = iio.imread(out)
+    assert frames.shape[1:] == (480, 640, 3) and 20 <= len(frames) <= 45  # one frame a step, about 8.5 s at 4 fps
+
+
+def test_nav_bench_scores_a_trained_checkpoint(tmp_path, capsys):
+    path = SAC(7 + 5 * 5, 2, SACConfig(hidden=(16, 16))).save_policy(
+        tmp_path / "nav.pt", {"env": dataclasses.asdict(CrowdNavConfig())}
+    )
+    out = tmp_path / "nav.json"
+    args = ["nav-bench", "--policy", str(path), "--scenario", "circle-crossing", "--episodes", "2", "--json", str(out)]
+    assert main(args) == 0
+    assert "nav on circle-crossing (ARI's base" in capsys.readouterr().out
+    assert json.loads(out.read_text())["policy"] == "nav"
+    assert main([*args, "--holonomic"]) == 2  # a policy for ARI's base does not drive the holonomic robot
+    assert "drives ARI's base; give --holonomic exactly when it does" in capsys.readouterr().err

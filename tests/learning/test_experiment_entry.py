@@ -11,16 +11,30 @@ from pathlib import Path
 import pytest
 
 from ari_twin.learning.experiments.configs import field_docs
+from ari_twin.learning.experiments.crowdnav_sac import CrowdNavSACConfig
 from ari_twin.learning.experiments.entry import config_flags, experiment_parser, parse_config
 from ari_twin.learning.experiments.meta_rl import MetaConfig
 from ari_twin.learning.experiments.meta_social import SocialMetaConfig
 from ari_twin.learning.experiments.racer_transfer import RacerTransferConfig
 from ari_twin.learning.experiments.sac_pendulum import PendulumConfig
+from ari_twin.learning.experiments.social_nav_bench import SocialNavBenchConfig
+from ari_twin.learning.navigation.crowd_env import CrowdNavConfig
 from ari_twin.learning.rl.pearl import PEARLConfig
 from ari_twin.learning.rl.sac import SACConfig
 from ari_twin.learning.rl.successor import TransferConfig
 
-CONFIGS = [MetaConfig, SocialMetaConfig, RacerTransferConfig, PendulumConfig, PEARLConfig, SACConfig, TransferConfig]
+CONFIGS = [
+    MetaConfig,
+    SocialMetaConfig,
+    RacerTransferConfig,
+    PendulumConfig,
+    PEARLConfig,
+    SACConfig,
+    TransferConfig,
+    SocialNavBenchConfig,
+    CrowdNavSACConfig,
+    CrowdNavConfig,
+]
 
 
 @pytest.mark.parametrize("cls", CONFIGS, ids=lambda c: c.__name__)

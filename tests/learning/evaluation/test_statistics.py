@@ -10,7 +10,13 @@ import numpy as np
 import pytest
 from scipy import stats
 
-from ari_twin.learning.evaluation.statistics import bootstrap_ci, holm_correct, normalised_score, paired_comparison
+from ari_twin.learning.evaluation.statistics import (
+    bootstrap_ci,
+    holm_correct,
+    mcnemar,
+    normalised_score,
+    paired_comparison,
+)
 
 
 def test_holm_correction_known_values():
@@ -81,3 +87,15 @@ def test_verdicts_follow_direction_and_corrected_p_and_merge_by_claim(tmp_path):
     entries = json.loads(path.read_text())
     assert [e["claim"] for e in entries] == ["C > D", "A > B"] and entries[1]["verdict"] == "reversed"
     assert set(entries[0]) >= {"claim", "verdict", "statistic", "effect", "p_value", "n"}
+
+
+def test_mcnemar_known_values():
+    a = np.array([1, 1, 1, 1, 1, 1, 0, 0, 1, 0], bool)
+    b = np.array([0, 0, 0, 0, 0, 1, 0, 0, 1, 1], bool)
+    result = mcnemar(a, b)  # 5 pairs where only a succeeds, 1 where only b does
+    assert (result["only_a"], result["only_b"], result["n"]) == (5, 1, 10)
+    assert result["difference"] == pytest.approx(0.4)
+    assert result["p"] == pytest.approx(2 * (1 + 6) / 64)  # two-sided binomial(6, 1/2): P(X <= 1) doubled
+    assert mcnemar(a, a)["p"] == 1.0
+    with pytest.raises(ValueError, match="equal-length"):
+        mcnemar(a, b[:3])
