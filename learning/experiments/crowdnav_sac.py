@@ -8,7 +8,8 @@ Training episodes are drawn from reset seeds 10^6 + episode index (never the ben
 `eval_every` steps the deterministic policy runs `validation_episodes` benchmark episodes of seed 1 and
 the best (success, then time to goal) is kept as `policy_best.pt`. At the end the best policy runs the
 benchmark's test episodes (seed 0, `test_episodes`, the episodes every peer policy ran) at the fast and the
-physics fidelity: `results.json` has both with the fast-to-physics gap, `curve.png` the validation curve.
+physics fidelity: `results.json` has both with the fast-to-physics gap and McNemar's paired test of success
+against each peer (from results/social_nav_bench/runs), `curve.png` the validation curve.
 With `--publish true` the best policy is also copied to `results/checkpoints/nav_crowdnav_sac.pt`.
 """
 
@@ -27,8 +28,10 @@ from tqdm import tqdm
 
 from ari_twin.base.atomic import atomic_output
 from ari_twin.base.jsonio import write_json
+from ari_twin.learning.evaluation.statistics import holm_correct, mcnemar
 from ari_twin.learning.experiments.entry import boolean, experiment_parser, parse_config, start_run
 from ari_twin.learning.experiments.plotting import new_axes, save_figure
+from ari_twin.learning.experiments.social_nav_bench import setting_key
 from ari_twin.learning.experiments.tensorboard import log_scalars, run_writer
 from ari_twin.learning.navigation.bench import BenchSetting, bench
 from ari_twin.learning.navigation.crowd_env import AriCrowdNavEnv, CrowdNavConfig, LearnedNavPolicy
@@ -40,6 +43,7 @@ TRAINING_SEED_BASE = 10**6
 VALIDATION_SEED = 1
 TEST_SEED = 0  # the benchmark's (results/social_nav_bench)
 PUBLISHED = Path("results/checkpoints/nav_crowdnav_sac.pt")
+PEER_RUNS = Path("results/social_nav_bench/runs")  # the peers on the same test episodes
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -172,6 +176,22 @@ def test(config: CrowdNavSACConfig, out: Path) -> dict:
     return result
 
 
+def paired_with_peers(fast: dict, peers: Path) -> dict[str, dict]:
+    """McNemar's exact test of success, the learned policy against each peer on the same test episodes
+    (their runs in results/social_nav_bench/runs), Holm-corrected; {} when the peers' runs are not there."""
+    setting = BenchSetting(**fast["setting"])
+    key = setting_key(dataclasses.replace(setting, fidelity="fast"))
+    ours = np.array([m["outcome"] == "success" for m in fast["per_episode"]])
+    tests = {}
+    for path in sorted(peers.glob(f"*__{key}.json")):
+        peer = json.loads(path.read_text())
+        theirs = np.array([m["outcome"] == "success" for m in peer["per_episode"]])
+        if len(theirs) == len(ours):
+            tests[f"sac vs {peer['policy']}"] = mcnemar(ours, theirs)
+    holm_correct(tests)
+    return tests
+
+
 def plot(curve: list[dict], path: Path) -> None:
     """Validation success and collision rates against training steps."""
     fig, ax = new_axes(7, 4)
@@ -194,7 +214,8 @@ def main() -> None:
     state = train(config, args.out)
     result = test(config, args.out)
     summary = {"command": command, "wall_s": state["wall_s"], "best_step": state["best"]["step"]}
-    write_json(args.out / "results.json", {**summary, "curve": state["curve"], "test": result})
+    paired = paired_with_peers(result["fast"], PEER_RUNS)
+    write_json(args.out / "results.json", {**summary, "curve": state["curve"], "test": result, "paired": paired})
     plot(state["curve"], args.out / "curve.png")
     if args.publish:
         with atomic_output(PUBLISHED) as tmp:
