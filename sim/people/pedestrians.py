@@ -108,8 +108,10 @@ class Pedestrians:
         self.walls = tuple(walls)
         self.radius_m = radius_m
         self.speed = np.broadcast_to(np.asarray(speed_m_s, float), (n,)).copy()
+        if goal_region is not None and rng is None:
+            raise ConfigError("pedestrians with a goal_region need the generator (rng) their new goals are drawn with")
         self.goal_region = goal_region
-        self.rng = rng or np.random.default_rng(0)
+        self.rng = rng
         self.heights = np.full(n, 1.7) if heights_m is None else np.asarray(heights_m, float)
         to_goal = self.goal - self.position
         self.heading = np.arctan2(to_goal[:, 1], to_goal[:, 0])
@@ -142,7 +144,7 @@ class Pedestrians:
         self.gait_phase = (self.gait_phase + 2 * np.pi * speed / (0.82 * self.heights) * dt_s) % (2 * np.pi)
 
     def _new_goals(self) -> None:
-        if self.goal_region is None:
+        if self.goal_region is None or self.rng is None:  # both or neither (checked at construction)
             return
         arrived = np.flatnonzero(row_norms(self.goal - self.position) < ARRIVAL_M)
         low, high = self.goal_region

@@ -142,3 +142,11 @@ def test_nav_bench_scores_a_trained_checkpoint(tmp_path, capsys):
     assert json.loads(out.read_text())["policy"] == "nav"
     assert main([*args, "--holonomic"]) == 2  # a policy for ARI's base does not drive the holonomic robot
     assert "drives ARI's base; give --holonomic exactly when it does" in capsys.readouterr().err
+
+
+def test_nav_bench_lists_every_peer_and_scenario_of_the_library():
+    from ari_twin.cli import nav_bench
+    from ari_twin.learning.navigation.peers import PEERS
+    from ari_twin.learning.navigation.scenarios import BUILDERS
+
+    assert tuple(PEERS) == nav_bench.POLICIES and tuple(BUILDERS) == nav_bench.SCENARIOS

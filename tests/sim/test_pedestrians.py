@@ -77,6 +77,11 @@ def test_walls_are_not_walked_through(motion):
     assert np.all(track[:, 0, 0] < -0.1 - HUMAN_RADIUS_M + 0.05)
 
 
+def test_a_goal_region_needs_its_generator():
+    with pytest.raises(ConfigError, match="goal_region need the generator"):
+        Pedestrians(np.zeros((1, 2)), np.ones((1, 2)), goal_region=((0.0, 0.0), (1.0, 1.0)))
+
+
 def test_unknown_motion_is_refused():
     with pytest.raises(ConfigError, match="unknown pedestrian motion 'rvo'; valid: orca, social-force"):
         Pedestrians(np.zeros((1, 2)), np.ones((1, 2)), motion="rvo")  # type: ignore[arg-type]
