@@ -1,6 +1,6 @@
 """`ari-twin nav-bench --policy NAME|CHECKPOINT --scenario NAME [--humans N] [--visible] [--holonomic] [--motion M]
-[--fidelity fast|physics] --episodes N --seed S [--json OUT.json] [--video OUT.mp4]`: a navigation policy scored
-on a benchmark scenario, or its first episode on video (ARI in the MuJoCo world).
+[--fidelity fast|physics] [--shield] --episodes N --seed S [--json OUT.json] [--video OUT.mp4]`: a navigation
+policy scored on a benchmark scenario, or its first episode on video (ARI in the MuJoCo world).
 
 Every policy gets the same episodes for the same --seed (paired); see `learning.navigation`.
 """
@@ -65,6 +65,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         default="fast",
         help="ARI's base kinematic, or on its wheels in MuJoCo",
     )
+    parser.add_argument(
+        "--shield",
+        action="store_true",
+        help="drive the policy behind the safety shield (learning.navigation.shield): 1 s look-ahead, 0.1 m margin",
+    )
     parser.add_argument("--json", type=output_file(".json"), default=None, help="write the scores to this .json")
     parser.add_argument(
         "--video", type=output_file(".mp4"), default=None, help="instead: the first episode, physics fidelity, as MP4"
@@ -76,6 +81,7 @@ def run(args: argparse.Namespace) -> int:
     from ari_twin.learning.navigation.bench import BenchSetting, bench, record_video
     from ari_twin.learning.navigation.crowd_env import LearnedNavPolicy
     from ari_twin.learning.navigation.peers import NavPolicy, make_peer
+    from ari_twin.learning.navigation.shield import ShieldedPolicy
 
     policy: NavPolicy
     if isinstance(args.policy, Path):
@@ -86,6 +92,8 @@ def run(args: argparse.Namespace) -> int:
         policy, name = learned, args.policy.stem
     else:
         policy, name = make_peer(args.policy), args.policy
+    if args.shield:
+        policy, name = ShieldedPolicy(policy), f"{name}+shield"
 
     setting = BenchSetting(
         scenario=args.scenario,

@@ -17,6 +17,7 @@ face a little wider than 90 deg so interpolation never reaches a face border, an
 
 from __future__ import annotations
 
+import sys
 from dataclasses import dataclass
 from typing import NamedTuple, Protocol
 
@@ -159,7 +160,7 @@ class _CubeAtlasRenderer:
         self.model, self.n, self.faces = model, face_px, faces
         width = face_px * faces
         prepare_model(model, width, face_px, quality)
-        self.gl = mujoco.GLContext(width, face_px)
+        self.gl: mujoco.GLContext | None = mujoco.GLContext(width, face_px)
         self.gl.make_current()
         self.context = mujoco.MjrContext(model, mujoco.mjtFontScale.mjFONTSCALE_150)
         mujoco.mjr_setBuffer(mujoco.mjtFramebuffer.mjFB_OFFSCREEN, self.context)
@@ -172,6 +173,8 @@ class _CubeAtlasRenderer:
         self, data: mujoco.MjData, position: np.ndarray, frames: list[np.ndarray], depth: bool, segmentation: bool
     ) -> tuple[np.ndarray, np.ndarray | None, np.ndarray | None]:
         """Atlases (n, n * faces, ...): colour, depth along each face's axis [m], geom ids."""
+        if self.gl is None:
+            raise RuntimeError("fisheye camera: render after close()")
         self.gl.make_current()
         mujoco.mjv_updateScene(
             self.model, data, self.option, self.perturb, self.free_camera, mujoco.mjtCatBit.mjCAT_ALL, self.scene
@@ -227,8 +230,19 @@ class _CubeAtlasRenderer:
         return lookup[np.clip(segment, 0, len(lookup) - 1)]
 
     def close(self) -> None:
+        """Free the MuJoCo context with its own GL context current (freed under another one, it deletes that
+        one's buffers: a camera dropped while another renders corrupted the other's images), then the GL
+        context; again, or when the camera is garbage-collected, nothing."""
+        if self.gl is None:
+            return
+        self.gl.make_current()
         self.context.free()
         self.gl.free()
+        self.gl = None
+
+    def __del__(self, finalizing=sys.is_finalizing) -> None:  # bound now: at exit the module globals are gone
+        if not finalizing():  # at exit the EGL bindings are gone too; the process frees everything
+            self.close()
 
 
 class PinholeCamera:

@@ -2,8 +2,13 @@
 
 For every person: track id, the full projected box (the whole body, as if nothing hid it), the
 visible box (from the segmentation mask), the visibility ratio, the 18 landmarks in pixels with
-flags, and the speaking flag. Visibility tests use the rendered radial depth: a point is seen when
-nothing lies more than DEPTH_TOLERANCE_M in front of it along its ray.
+flags, and the speaking flag. The visibility ratio uses the rendered radial depth: a surface sample is
+seen when nothing lies more than DEPTH_TOLERANCE_M in front of it along its ray. A landmark is visible
+only when the pixel it projects to (or one of its 8 neighbours) shows its own body part
+(`avatar.landmark_part`: the two segments meeting at a joint, the head for the face's landmarks),
+and, for the face's landmarks, what its own pixel shows lies at most SURFACE_TOLERANCE_M in front of it: the
+head is about 0.2 m deep, so a nose, eye or ear on the far side of the head is occluded (by the head
+itself), as is a wrist behind the torso (by the torso).
 
 Flags follow COCO: 2 visible, 1 in the image but occluded, 0 out of view.
 Sequences are written as MOTChallenge `gt.txt` and COCO-keypoints JSON (atomically).
@@ -21,10 +26,15 @@ import numpy as np
 
 from ari_twin.base.atomic import atomic_output
 from ari_twin.sim.cameras import Camera, CameraFrames
-from ari_twin.sim.people.avatar import LANDMARK_NAMES
+from ari_twin.sim.people.avatar import LANDMARK_NAMES, SEGMENTS, SURFACE_LANDMARKS, landmark_part
 
-DEPTH_TOLERANCE_M = 0.12  # a landmark inside the body may lie this far behind the visible surface
+DEPTH_TOLERANCE_M = 0.12  # a surface sample inside the body may lie this far behind the visible surface
+SURFACE_TOLERANCE_M = 0.05  # the nose capsule stands 3 cm proud of the nose landmark; the head is ~0.2 m deep
 VISIBLE, OCCLUDED, OUT_OF_VIEW = 2, 1, 0
+# (18, segments): which segments' pixels show each landmark; (18,): the face's landmarks.
+_LANDMARK_PARTS = np.array([[seg in landmark_part(name) for seg in SEGMENTS] for name in LANDMARK_NAMES])
+_ON_SURFACE = np.array([name in SURFACE_LANDMARKS for name in LANDMARK_NAMES])
+_NEIGHBOURHOOD = [(dx, dy) for dy in (-1, 0, 1) for dx in (-1, 0, 1)]  # the landmark's pixel and its 8 neighbours
 # The 18 landmarks' skeleton for drawing (OpenPose COCO-18 limbs, by landmark index).
 SKELETON_EDGES = (
     (1, 2),
@@ -61,23 +71,27 @@ class PersonTruth(NamedTuple):
 
 @dataclass(frozen=True)
 class PeopleIndex:
-    """Which geoms, sample points and landmark sites belong to which person of a world."""
+    """Which geoms, sample points and landmark sites belong to which person (and segment) of a world."""
 
     geom_person: np.ndarray  # (ngeom,) person index or -1
+    geom_segment: np.ndarray  # (ngeom,) index into avatar.SEGMENTS or -1
     landmark_sites: np.ndarray  # (N, 18) site ids
 
     @classmethod
     def build(cls, model: mujoco.MjModel, people: int) -> PeopleIndex:
-        """Find person k's geoms by their body names `person{k}_...` and landmark sites `person{k}_{landmark}`."""
+        """Find person k's geoms by their body names `person{k}_{segment}` and landmark sites `person{k}_{landmark}`."""
         geom_person = np.full(model.ngeom, -1, dtype=int)
+        geom_segment = np.full(model.ngeom, -1, dtype=int)
         for g in range(model.ngeom):
             name = model.body(model.geom_bodyid[g]).name
             if name.startswith("person") and "_" in name:
                 geom_person[g] = int(name[len("person") : name.index("_")])
+                segment = name[name.index("_") + 1 :]
+                geom_segment[g] = SEGMENTS.index(segment) if segment in SEGMENTS else -1
         sites = np.array(
             [[model.site(f"person{k}_{landmark}").id for landmark in LANDMARK_NAMES] for k in range(people)], dtype=int
         ).reshape(people, len(LANDMARK_NAMES))
-        return cls(geom_person, sites)
+        return cls(geom_person, geom_segment, sites)
 
 
 # 26 directions (cube faces, edges and corners) to sample each geom's surface.
@@ -175,23 +189,34 @@ def people_truth(
         if inside.any():
             distance = np.linalg.norm(points[front][inside], axis=1)
             visibility = float(_seen(camera, frames.depth, pixels[inside], distance).mean())
-        landmarks, flags = _landmarks(camera, data, frames.depth, index.landmark_sites[k])
+        landmarks, flags = _landmarks(camera, data, frames, index, k)
         truths.append(PersonTruth(k + 1, full_box, visible_box, visibility, landmarks, flags, bool(speaking[k])))
     return truths
 
 
 def _landmarks(
-    camera: Camera, data: mujoco.MjData, depth: np.ndarray, sites: np.ndarray
+    camera: Camera, data: mujoco.MjData, frames: CameraFrames, index: PeopleIndex, person: int
 ) -> tuple[np.ndarray, np.ndarray]:
-    optical = camera.world_to_optical(data, data.site_xpos[sites])
+    """Person `person`'s 18 landmarks in pixels (NaN behind the lens) and their flags (module docstring)."""
+    optical = camera.world_to_optical(data, data.site_xpos[index.landmark_sites[person]])
     front = _in_front(camera, optical)
-    pixels = np.full((len(sites), 2), np.nan)
+    pixels = np.full((len(optical), 2), np.nan)
     if front.any():
         pixels[front] = camera.project(optical[front])
-    flags = np.full(len(sites), OUT_OF_VIEW)
+    flags = np.full(len(optical), OUT_OF_VIEW)
     inside = front & _in_image(camera, np.nan_to_num(pixels, nan=-1.0))
-    if inside.any():
-        seen = _seen(camera, depth, pixels[inside], np.linalg.norm(optical[inside], axis=1))
+    if inside.any() and frames.depth is not None and frames.segmentation is not None:
+        rows = np.flatnonzero(inside)
+        x, y = pixels[inside, 0].astype(int), pixels[inside, 1].astype(int)
+        on_part = np.zeros(len(rows), bool)
+        for dx, dy in _NEIGHBOURHOOD:  # within a pixel: a far head is a few pixels wide
+            geom = frames.segmentation[np.clip(y + dy, 0, camera.height - 1), np.clip(x + dx, 0, camera.width - 1)]
+            owner = np.where(geom >= 0, index.geom_person[np.maximum(geom, 0)], -1)
+            segment = np.where(geom >= 0, index.geom_segment[np.maximum(geom, 0)], -1)
+            on_part |= (owner == person) & (segment >= 0) & _LANDMARK_PARTS[rows, np.maximum(segment, 0)]
+        depth = frames.depth[np.clip(y, 0, camera.height - 1), np.clip(x, 0, camera.width - 1)]
+        near_side = depth >= np.linalg.norm(optical[inside], axis=1) - SURFACE_TOLERANCE_M  # at its own pixel
+        seen = on_part & (near_side | ~_ON_SURFACE[rows])
         flags[inside] = np.where(seen, VISIBLE, OCCLUDED)
     return pixels, flags
 

@@ -132,8 +132,9 @@ class AriSocialNavEnv(TwinEnv):
         return self._observe(), self.reward(components), False, truncated, info
 
     def component_ranges(self) -> np.ndarray:
-        """(5, 2): R_g, R_c, R_s, R_a in [-1, 1] ([-1, 0] for R_c), R_v in [-exp(v_max), 0]."""
-        r_v_low = -np.exp(BASE_LINEAR_VELOCITY_MAX_M_S)
+        """(5, 2): R_g, R_c, R_s, R_a in [-1, 1] ([-1, 0] for R_c), R_v in [-exp(v_max), 0] (corrected:
+        [-(exp(v_max) - 1), 0])."""
+        r_v_low = -np.exp(BASE_LINEAR_VELOCITY_MAX_M_S) + (1.0 if self.config.rewards.corrected else 0.0)
         return np.array([[-1.0, 1.0], [-1.0, 0.0], [-1.0, 1.0], [-1.0, 1.0], [r_v_low, 0.0]])
 
     def _observe(self) -> np.ndarray:

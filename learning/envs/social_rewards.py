@@ -9,6 +9,10 @@ Parameter choices (D6.5 names them, leaves their values open): d_c = 0.3 m (a pe
 within 0.1 m of the footprint); d_s = 1.2 m (the edge of personal space); theta_th = 100 deg, half
 the 200 deg field of view of the crowd's social force model; D = half the room's diagonal, so that
 R_g = 1 - d/D stays in [-1, 1]. R_s is capped at 1 (eq. 5.30 grows without bound far from everyone).
+As printed, eqs. 5.31-5.33 reward the awareness they mean to minimise (R_a is largest in front of a
+person, heading at them) and eq. 5.34 penalises being seen standing still (-e^0 = -1). With
+`corrected=True` (printed is the default): R_a = min_i -(R_visible,i x R_direction,i), low awareness
+rewarded as the text says, and R_v,i = -(e^|v| - 1)(1 - theta_(i,r)/theta_th), zero at rest.
 """
 
 from __future__ import annotations
@@ -33,6 +37,7 @@ class SocialRewardParameters:
     social_m: float = 1.2  # d_s
     visibility_rad: float = SocialForceParameters().field_of_view_rad / 2  # theta_th
     goal_normaliser_m: float = float(np.hypot(15.0, 10.0) / 2)  # D
+    corrected: bool = False  # R_a and R_v with the signs of the text (module docstring), not as printed
 
 
 def angle_between(directions: np.ndarray, vectors: np.ndarray) -> np.ndarray:
@@ -72,8 +77,10 @@ def social_reward_components(
     seen = theta_ir < th
     visible = np.where(seen, 1.0 - theta_ir / th, -(theta_ir - th) / (np.pi - th))
     direction = np.where(seen, 1.0 - theta_ri / (np.pi / 2), 1.0)
-    r_a = float(np.min(visible * direction))
-    r_v = float(np.min(np.where(seen, -np.exp(abs(robot_speed_m_s)) * (1.0 - theta_ir / th), 0.0)))
+    awareness = visible * direction
+    r_a = float(np.min(-awareness if p.corrected else awareness))
+    speed_cost = np.exp(abs(robot_speed_m_s)) - (1.0 if p.corrected else 0.0)
+    r_v = float(np.min(np.where(seen, -speed_cost * (1.0 - theta_ir / th), 0.0)))
     return np.array([r_g, r_c, r_s, r_a, r_v])
 
 

@@ -3,13 +3,17 @@ the peer policies on the benchmark's own episodes.
 
 Run: `python -m ari_twin.learning.experiments.crowdnav_sac [--steps 200000] [--env.visible true]
 [--out results/crowdnav_sac]`; the same command resumes from `<out>/runs/` (the agent, the replay buffer
-and the counters are checkpointed at the first episode end after every evaluation).
+and the counters are checkpointed at the first episode end after every evaluation). `--warm-start DIR`
+starts a new run from another run's checkpoint (its steps, replay, curve and best policy carry over), e.g. to
+go on with another discount from the same point.
 Training episodes are drawn from reset seeds 10^6 + episode index (never the benchmark's); every
 `eval_every` steps the deterministic policy runs `validation_episodes` benchmark episodes of seed 1 and
 the best (success, then time to goal) is kept as `policy_best.pt`. At the end the best policy runs the
 benchmark's test episodes (seed 0, `test_episodes`, the episodes every peer policy ran) at the fast and the
 physics fidelity: `results.json` has both with the fast-to-physics gap and McNemar's paired test of success
-against each peer (from results/social_nav_bench/runs), `curve.png` the validation curve.
+against each peer (from results/social_nav_bench/runs), `curve.png` the validation curve; with `shield`
+(default) the same again for the policy behind the safety shield (`test_shielded`, `paired_shielded`, and how
+many of its commands the shield replaced).
 With `--publish true` the best policy is also copied to `results/checkpoints/nav_crowdnav_sac.pt`.
 """
 
@@ -35,6 +39,10 @@ from ari_twin.learning.experiments.social_nav_bench import setting_key
 from ari_twin.learning.experiments.tensorboard import log_scalars, run_writer
 from ari_twin.learning.navigation.bench import BenchSetting, bench
 from ari_twin.learning.navigation.crowd_env import AriCrowdNavEnv, CrowdNavConfig, LearnedNavPolicy
+from ari_twin.learning.navigation.crowd_rewards import check_weights
+from ari_twin.learning.navigation.episode import STEP_S
+from ari_twin.learning.navigation.peers import NavPolicy
+from ari_twin.learning.navigation.shield import ShieldedPolicy
 from ari_twin.learning.rl.replay import ReplayBuffer
 from ari_twin.learning.rl.sac import SAC, SACConfig
 from ari_twin.learning.rl.spaces import box_size
@@ -66,17 +74,24 @@ class CrowdNavSACConfig:
     """Benchmark episodes of seed 0 for the final test (the peers' episodes)."""
     physics_test_episodes: int = 100
     """Of those, how many also run at the physics fidelity."""
+    shield: bool = True
+    """Also test the policy behind the safety shield (learning.navigation.shield)."""
     seed: int = 0
     """Seed of the agent and of its exploration."""
+    warm_start: str | None = None
+    """Another run's folder whose checkpoint (runs/: agent, replay, counters) this run starts from."""
 
     def validate(self) -> None:
         """Raise ValueError on bad counts."""
         self.sac.validate()
+        check_weights(self.env.d65_weights)
         counts = ("steps", "eval_every", "validation_episodes", "test_episodes")
         if min(getattr(self, k) for k in counts) < 1 or self.random_steps < 0 or self.physics_test_episodes < 0:
             raise ValueError(f"{', '.join(counts)} must be >= 1; random_steps, physics_test_episodes >= 0")
         if self.env.fidelity != "fast":
             raise ValueError("train at the fast fidelity (env.fidelity fast); the test runs physics too")
+        if self.warm_start is not None and not (Path(self.warm_start) / "runs" / "state.json").exists():
+            raise ValueError(f"warm_start: {self.warm_start}/runs/state.json not found (no finished checkpoint)")
 
 
 def _setting(config: CrowdNavSACConfig, seed: int, episodes: int, fidelity: str = "fast") -> BenchSetting:
@@ -99,11 +114,14 @@ def train(config: CrowdNavSACConfig, out: Path) -> dict:
     buffer = ReplayBuffer(config.steps, shapes)
     state: dict[str, Any] = {"step": 0, "episode": 0, "curve": [], "best": None, "wall_s": 0.0}
     if (runs / "state.json").exists():
-        agent.load(runs / "agent.pt")
-        with np.load(runs / "replay.npz") as saved:
-            size = len(saved["obs"])
-            buffer.load_state_dict({"arrays": dict(saved), "next": size % buffer.capacity, "size": size})
-        state = json.loads((runs / "state.json").read_text())
+        state = _restore(agent, buffer, runs)
+    elif config.warm_start is not None:
+        source = Path(config.warm_start)
+        state = _restore(agent, buffer, source / "runs")
+        state["warm_start"] = {"from": str(source), "step": state["step"]}
+        if state["best"] is not None:  # the source's best stays the best until this run beats it
+            with atomic_output(out / "policy_best.pt") as tmp:
+                tmp.write_bytes((source / "policy_best.pt").read_bytes())
     rng = np.random.default_rng([config.seed, state["episode"]])  # exploration, reseeded on resume
     writer = run_writer(out, f"seed{config.seed}")
     obs, _ = env.reset(seed=TRAINING_SEED_BASE + state["episode"])
@@ -147,6 +165,15 @@ def train(config: CrowdNavSACConfig, out: Path) -> dict:
     return state
 
 
+def _restore(agent: SAC, buffer: ReplayBuffer, runs: Path) -> dict[str, Any]:
+    """Load the checkpoint of `runs` into the agent and the buffer; its counters."""
+    agent.load(runs / "agent.pt")
+    with np.load(runs / "replay.npz") as saved:
+        size = len(saved["obs"])
+        buffer.load_state_dict({"arrays": dict(saved), "next": size % buffer.capacity, "size": size})
+    return json.loads((runs / "state.json").read_text())
+
+
 def _checkpoint(agent: SAC, buffer: ReplayBuffer, state: dict, runs: Path) -> None:
     """Agent, replay and counters, each written atomically (state.json last: it marks a complete checkpoint)."""
     agent.save(runs / "agent.pt")
@@ -156,13 +183,12 @@ def _checkpoint(agent: SAC, buffer: ReplayBuffer, state: dict, runs: Path) -> No
     write_json(runs / "state.json", state)
 
 
-def test(config: CrowdNavSACConfig, out: Path) -> dict:
-    """The best policy on the benchmark's test episodes, fast and physics."""
-    policy = LearnedNavPolicy.load(out / "policy_best.pt")
-    fast = bench("sac", policy, _setting(config, TEST_SEED, config.test_episodes))
+def test(config: CrowdNavSACConfig, policy: NavPolicy, name: str) -> dict:
+    """A policy on the benchmark's test episodes, fast and physics."""
+    fast = bench(name, policy, _setting(config, TEST_SEED, config.test_episodes))
     result = {"fast": fast}
     if config.physics_test_episodes:
-        physics = bench("sac", policy, _setting(config, TEST_SEED, config.physics_test_episodes, "physics"))
+        physics = bench(name, policy, _setting(config, TEST_SEED, config.physics_test_episodes, "physics"))
         same = fast["per_episode"][: config.physics_test_episodes]
         result["physics"] = physics
         result["fast_to_physics_gap"] = {
@@ -174,6 +200,10 @@ def test(config: CrowdNavSACConfig, out: Path) -> dict:
             ),
         }
     return result
+
+
+def _episodes(results: dict, part: str) -> list[dict]:
+    return results["test_shielded"].get(part, {}).get("per_episode", [])
 
 
 def paired_with_peers(fast: dict, peers: Path) -> dict[str, dict]:
@@ -212,10 +242,22 @@ def main() -> None:
     args, config = parse_config(parser, CrowdNavSACConfig)
     command = start_run(args.out, config)
     state = train(config, args.out)
-    result = test(config, args.out)
+    policy = LearnedNavPolicy.load(args.out / "policy_best.pt")
+    result = test(config, policy, "sac")
     summary = {"command": command, "wall_s": state["wall_s"], "best_step": state["best"]["step"]}
-    paired = paired_with_peers(result["fast"], PEER_RUNS)
-    write_json(args.out / "results.json", {**summary, "curve": state["curve"], "test": result, "paired": paired})
+    results = {
+        **summary,
+        "curve": state["curve"],
+        "test": result,
+        "paired": paired_with_peers(result["fast"], PEER_RUNS),
+    }
+    if config.shield:
+        shielded = ShieldedPolicy(policy)
+        results["test_shielded"] = test(config, shielded, "sac+shield")
+        results["paired_shielded"] = paired_with_peers(results["test_shielded"]["fast"], PEER_RUNS)
+        steps = sum(round(m["duration_s"] / STEP_S) for part in ("fast", "physics") for m in _episodes(results, part))
+        results["shield_interventions"] = {"commands_replaced": shielded.interventions, "steps": steps}
+    write_json(args.out / "results.json", results)
     plot(state["curve"], args.out / "curve.png")
     if args.publish:
         with atomic_output(PUBLISHED) as tmp:

@@ -51,6 +51,11 @@ def int_list(text: str) -> tuple[int, ...]:
         raise argparse.ArgumentTypeError(f"expected comma-separated integers, got '{text}'") from None
 
 
+def float_list(text: str) -> tuple[float, ...]:
+    """argparse type for "0.2,0.8": a tuple of finite floats (a one-line argparse error otherwise)."""
+    return tuple(finite_float(s) for s in text.split(",") if s.strip())
+
+
 def str_list(text: str) -> tuple[str, ...]:
     """argparse type for "a,b": a tuple of the stripped, non-empty names."""
     return tuple(s.strip() for s in text.split(",") if s.strip())
@@ -64,11 +69,9 @@ def _flag_kind(kind: Any) -> dict[str, Any]:
     if origin is Literal:
         return {"type": str, "choices": arguments}
     if origin is tuple:
-        return (
-            {"type": int_list, "metavar": "N,N,..."}
-            if arguments[0] is int
-            else {"type": str_list, "metavar": "A,B,..."}
-        )
+        lists = {int: (int_list, "N,N,..."), float: (float_list, "X,X,...")}
+        parser, metavar = lists.get(arguments[0], (str_list, "A,B,..."))
+        return {"type": parser, "metavar": metavar}
     parsers: dict[Any, Any] = {bool: boolean, int: int, float: finite_float, str: str}
     return {"type": parsers[kind], "metavar": {bool: "BOOL", int: "N", float: "X", str: "TEXT"}[kind]}
 

@@ -9,9 +9,9 @@
   its disc radius [m]; then for each of the N people, nearest first: position (2,) [m] and velocity (2,)
   [m/s] in that frame and the gap between the robot's disc and theirs [m] (people beyond N are left out;
   missing people are padded as far away and still).
-- Reward: CrowdNav's, +1 on reaching the goal, -0.25 on a collision (with a person or a wall), and
-  (d_min - 0.2) x 0.5 x dt while a person's surface is within 0.2 m of the footprint; plus, by default, a
-  progress term k (d - gamma_s d') on the distance d to the goal before and after the step: shaping by the
+- Reward (`crowd_rewards`): CrowdNav's (+1 at the goal, -0.25 on a collision, a discomfort penalty within
+  0.2 m) or, with reward="d65", D6.5's eq. 5.36 over its five components; plus, by default, a progress
+  term k (d - gamma_s d') on the distance d to the goal before and after the step: shaping by the
   potential -k d (Ng, Harada and Russell 1999), with gamma_s = `discount` = 1 by default as CrowdNav++ (Liu
   et al. 2021) uses it. (With gamma_s = 0.99, the learner's discount, standing still far from the goal
   earns k d (1 - gamma_s) every step: a first run learned to stand still.) k = `progress_weight`.
@@ -32,17 +32,15 @@ import numpy as np
 from ari_twin.base.geometry import rot2d
 from ari_twin.learning.envs.twin import Fidelity
 from ari_twin.learning.navigation.bench import BenchSetting, make_robot
+from ari_twin.learning.navigation.crowd_rewards import RewardKind, check_weights, crowdnav_reward, d65_reward
 from ari_twin.learning.navigation.episode import NavEpisode, NavState
 from ari_twin.learning.navigation.metrics import episode_metrics
 from ari_twin.learning.navigation.robots import AriBase, HolonomicRobot, Robot
-from ari_twin.learning.navigation.scenarios import DISCOMFORT_M, make_scenario
+from ari_twin.learning.navigation.scenarios import make_scenario
 from ari_twin.learning.rl.checkpoint import CheckpointError
 from ari_twin.learning.rl.sac import SAC
 from ari_twin.sim.people.pedestrians import Motion
 
-SUCCESS_REWARD = 1.0  # CrowdNav's rewards
-COLLISION_REWARD = -0.25
-DISCOMFORT_FACTOR = 0.5
 FAR_M = 10.0  # where a missing person is put in the observation
 ROBOT_FEATURES, PERSON_FEATURES = 7, 5
 
@@ -67,6 +65,12 @@ class CrowdNavConfig:
     """k of the shaping potential -k x distance to the goal [1/m]; 0: CrowdNav's reward alone."""
     discount: float = 1.0
     """gamma_s of the progress shaping k (d - gamma_s d'); 1: progress alone (standing still earns nothing)."""
+    reward: RewardKind = "crowdnav"
+    """CrowdNav's reward or D6.5's eq. 5.36 (crowd_rewards)."""
+    d65_weights: tuple[float, ...] = (0.2, 0.2, 0.2, 0.2, 0.2)
+    """Eq. 5.36's weights of R_g, R_c, R_s, R_a, R_v (the centre of D6.5's task family by default)."""
+    d65_corrected: bool = False
+    """D6.5's R_a and R_v with the text's signs instead of the printed ones (envs.social_rewards)."""
 
     def setting(self) -> BenchSetting:
         """The benchmark setting of these episodes."""
@@ -87,6 +91,7 @@ class AriCrowdNavEnv(gym.Env):
 
     def __init__(self, config: CrowdNavConfig | None = None, **options: Any) -> None:
         self.config = dataclasses.replace(config or CrowdNavConfig(), **options)
+        check_weights(self.config.d65_weights)
         self.robot = make_robot(self.config.setting())
         n = self.config.humans
         self.observation_space = gym.spaces.Box(-np.inf, np.inf, shape=(ROBOT_FEATURES + PERSON_FEATURES * n,))
@@ -114,12 +119,10 @@ class AriCrowdNavEnv(gym.Env):
         outcome = episode.step(action_to_command(a, episode.state(), self.robot))
         c = self.config
         reward = c.progress_weight * (before - c.discount * self._goal_distance())  # gamma_s Phi(s') - Phi(s)
-        if outcome == "success":
-            reward += SUCCESS_REWARD
-        elif outcome in ("collision_human", "collision_wall"):
-            reward += COLLISION_REWARD
-        elif episode.trace.clearances[-1] < DISCOMFORT_M:
-            reward += (episode.trace.clearances[-1] - DISCOMFORT_M) * DISCOMFORT_FACTOR * episode.step_s
+        if c.reward == "d65":
+            reward += d65_reward(episode, outcome, c.d65_weights, c.d65_corrected)
+        else:
+            reward += crowdnav_reward(episode, outcome)
         terminated = outcome in ("success", "collision_human", "collision_wall")
         truncated = outcome == "timeout"
         info: dict = {"outcome": outcome} if outcome else {}
@@ -190,7 +193,8 @@ class LearnedNavPolicy:
         """A policy written by `SAC.save_policy` with the env config as its metadata."""
         agent, metadata = SAC.from_policy(path)
         fields = {f.name for f in dataclasses.fields(CrowdNavConfig)}
-        config = CrowdNavConfig(**{k: v for k, v in metadata.get("env", {}).items() if k in fields})
+        saved: dict[str, Any] = {k: tuple(v) if isinstance(v, list) else v for k, v in metadata.get("env", {}).items()}
+        config = CrowdNavConfig(**{k: v for k, v in saved.items() if k in fields})
         expected = ROBOT_FEATURES + PERSON_FEATURES * config.humans
         if agent.shape[0] != expected:
             raise CheckpointError(f"{path}: the policy takes {agent.shape[0]} observations, its env gives {expected}")

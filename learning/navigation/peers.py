@@ -108,10 +108,7 @@ class DynamicWindow:
         straight = robot.command_from_velocity(goal_velocity(state, state.step_s))
         candidates = np.vstack([window, straight])  # (K, 2)
         dt = state.step_s
-        paths = robot.predict(candidates, DWA_HORIZON_S, dt)  # (K, T, 2) disc centres
-        times = np.arange(1, paths.shape[1] + 1)[:, None, None] * dt
-        people = state.people_position[None] + times * state.people_velocity[None]  # (T, N, 2)
-        clearance = _clearances(paths, people, state)  # (K,)
+        paths, clearance = predicted_clearances(candidates, DWA_HORIZON_S, state, robot)
         here = robot.disc_centre(state.robot_pose)
         progress = row_norms(state.goal - here) - row_norms(state.goal - paths[:, -1])
         speed = row_norms(paths[:, 0] - here) / dt
@@ -124,6 +121,17 @@ class DynamicWindow:
         if not safe.any():
             return candidates[int(np.argmax(clearance))]
         return candidates[int(np.argmax(np.where(safe, score, -np.inf)))]
+
+
+def predicted_clearances(
+    commands: np.ndarray, horizon_s: float, state: NavState, robot: Robot
+) -> tuple[np.ndarray, np.ndarray]:
+    """Each of commands (K, 2) held for horizon_s, the people walking on at their present velocities: the
+    robot's disc centres (K, T, 2) every step and the least gap (K,) [m] to a person or a wall on the way."""
+    paths = robot.predict(commands, horizon_s, state.step_s)
+    times = np.arange(1, paths.shape[1] + 1)[:, None, None] * state.step_s
+    people = state.people_position[None] + times * state.people_velocity[None]  # (T, N, 2)
+    return paths, _clearances(paths, people, state)
 
 
 def _clearances(paths: np.ndarray, people: np.ndarray, state: NavState) -> np.ndarray:

@@ -62,10 +62,27 @@ LANDMARKS = (
     ("left_ankle", "foot_left", (0.0, 0.0, 0.0)),
     ("right_eye", "head", (0.052, -0.022, 0.015)),
     ("left_eye", "head", (0.052, 0.022, 0.015)),
-    ("right_ear", "head", (0.0, -HEAD_RADIUS, 0.0)),
-    ("left_ear", "head", (0.0, HEAD_RADIUS, 0.0)),
+    ("right_ear", "head", (0.0, -0.9 * HEAD_RADIUS, 0.0)),  # on the skin ellipsoid (y semi-axis 0.9 r)
+    ("left_ear", "head", (0.0, 0.9 * HEAD_RADIUS, 0.0)),
 )
 LANDMARK_NAMES = tuple(name for name, _, _ in LANDMARKS)
+# Landmarks on the head's surface (seen only from their side of the head); the others are joint centres.
+SURFACE_LANDMARKS = ("nose", "right_eye", "left_eye", "right_ear", "left_ear")
+
+
+def landmark_part(landmark: str) -> tuple[str, ...]:
+    """The segments whose pixels show a landmark: the head for the face's, the two segments that meet at a
+    joint for the others (the elbow: upper arm and forearm; the neck: torso and neck)."""
+    segment = dict((name, seg) for name, seg, _ in LANDMARKS)[landmark]
+    if landmark in SURFACE_LANDMARKS:
+        return (segment,)
+    if landmark == "neck":
+        return ("torso", "neck")
+    kind, side = segment.rsplit("_", 1)
+    proximal = {"upper_arm": "torso", "thigh": "pelvis"}.get(kind)
+    parent = proximal or f"{LIMB_SEGMENTS[LIMB_SEGMENTS.index(kind) - 1]}_{side}"
+    return (parent, segment)
+
 
 SKIN_TONES = ((0.98, 0.84, 0.72), (0.90, 0.72, 0.58), (0.76, 0.57, 0.42), (0.55, 0.38, 0.26), (0.36, 0.24, 0.16))
 HAIR_COLOURS = ((0.08, 0.06, 0.05), (0.30, 0.18, 0.10), (0.65, 0.48, 0.25), (0.55, 0.55, 0.55), (0.45, 0.12, 0.06))

@@ -144,6 +144,17 @@ def test_nav_bench_scores_a_trained_checkpoint(tmp_path, capsys):
     assert "drives ARI's base; give --holonomic exactly when it does" in capsys.readouterr().err
 
 
+def test_nav_bench_drives_a_policy_behind_the_shield(tmp_path, capsys):
+    out = tmp_path / "shielded.json"
+    args = ["nav-bench", "--policy", "go-to-goal", "--scenario", "circle-crossing", "--episodes", "4", "--json"]
+    assert main([*args, str(tmp_path / "plain.json")]) == 0
+    assert main([*args, str(out), "--shield"]) == 0
+    assert "go-to-goal+shield on circle-crossing" in capsys.readouterr().out
+    plain, shielded = (json.loads((tmp_path / f"{n}.json").read_text()) for n in ("plain", "shielded"))
+    assert shielded["policy"] == "go-to-goal+shield"
+    assert shielded["collision_rate"] < plain["collision_rate"] == 1.0  # blind people run into a straight line
+
+
 def test_nav_bench_lists_every_peer_and_scenario_of_the_library():
     from ari_twin.cli import nav_bench
     from ari_twin.learning.navigation.peers import PEERS

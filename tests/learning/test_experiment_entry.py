@@ -61,6 +61,17 @@ def test_file_then_flags_then_validation(tmp_path):
     assert args.out == tmp_path
 
 
+def test_float_tuples_parse_as_numbers_and_bad_weights_fail_before_work():
+    parser = experiment_parser(None, Path("results"), CrowdNavSACConfig)
+    argv = ["--env.reward", "d65", "--env.d65-weights", "0.4,0.3,0.1,0.1,0.1"]
+    _, config = parse_config(parser, CrowdNavSACConfig, argv)
+    assert config.env.d65_weights == (0.4, 0.3, 0.1, 0.1, 0.1)
+    with pytest.raises(SystemExit):
+        parse_config(parser, CrowdNavSACConfig, ["--env.d65-weights", "0.4,x"])
+    with pytest.raises(SystemExit):
+        parse_config(parser, CrowdNavSACConfig, ["--env.d65-weights", "0.5,0.5"])
+
+
 @pytest.mark.parametrize(
     ("argv", "message"),
     [

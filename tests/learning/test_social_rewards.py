@@ -76,6 +76,29 @@ def test_social_components_person_walking_away_and_close():
     assert r_v == pytest.approx(-1.0 * (1 - 0.0 / th))
 
 
+def test_the_corrected_form_rewards_low_awareness_and_costs_nothing_at_rest():
+    corrected = SocialRewardParameters(corrected=True)
+    robot = np.array([5.0, 5.0, 0.0])
+    ahead = np.array([[7.0, 5.0]])
+
+    def components(people, heading, speed, p):
+        return social_reward_components(
+            robot, speed, np.array([1.0, 5.0]), people, _distances(robot, people), heading, p
+        )
+
+    seen_head_on = np.array([np.pi])  # facing the robot, which drives at them
+    assert components(ahead, seen_head_on, 0.5, P)[3] == pytest.approx(1.0)  # printed: the most aware is best
+    assert components(ahead, seen_head_on, 0.5, corrected)[3] == pytest.approx(-1.0)  # corrected: the worst
+    walking_away = np.array([0.0])  # the robot behind them: visible = -1
+    assert components(ahead, walking_away, 0.5, corrected)[3] == pytest.approx(1.0)
+    assert components(ahead, seen_head_on, 0.0, P)[4] == pytest.approx(-1.0)  # printed: -e^0 standing still
+    assert components(ahead, seen_head_on, 0.0, corrected)[4] == 0.0
+    assert components(ahead, seen_head_on, 0.5, corrected)[4] == pytest.approx(-(np.exp(0.5) - 1.0))
+    np.testing.assert_array_equal(
+        components(ahead, seen_head_on, 0.5, P)[:3], components(ahead, seen_head_on, 0.5, corrected)[:3]
+    )
+
+
 def test_angles_and_distances():
     directions = np.array([[1.0, 0.0], [1.0, 0.0], [0.0, 1.0]])
     vectors = np.array([[2.0, 0.0], [-1.0, 0.0], [1.0, 1.0]])

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import gc
+
 import cv2
 import mujoco
 import numpy as np
@@ -128,3 +130,21 @@ def test_bad_camera_requests_fail_clearly(scene):
         PinholeCamera(model, "nope")
     with pytest.raises(ConfigError, match="lens is for"):
         FisheyeCamera(model, "cam", 800, 448, lens=KannalaBrandtLens.vendor_default(1280, 960))
+
+
+def test_a_camera_dropped_or_closed_while_another_renders_leaves_the_others_images_alone(scene):
+    model, data = scene
+    reference = FisheyeCamera(model, "cam", 160, 90)
+    expected = reference.render_frames(data)
+    reference.close()
+    reference.close()  # twice: nothing
+    dropped = FisheyeCamera(model, "cam", 160, 90)
+    other = FisheyeCamera(model, "cam", 160, 90)  # its GL context is the current one when the first is dropped
+    del dropped
+    gc.collect()
+    frames = other.render_frames(data)
+    np.testing.assert_array_equal(frames.segmentation, expected.segmentation)
+    np.testing.assert_array_equal(frames.rgb, expected.rgb)
+    with pytest.raises(RuntimeError, match="render after close"):
+        reference.render_frames(data)
+    other.close()

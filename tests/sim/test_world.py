@@ -22,6 +22,7 @@ from ari_twin.sim.ground_truth import (
     SequenceRecorder,
     people_truth,
 )
+from ari_twin.sim.people.avatar import LANDMARK_NAMES
 from ari_twin.sim.world import SCENARIOS, World, WorldConfig
 
 
@@ -108,6 +109,43 @@ def test_ground_truth_boxes_contain_their_masks_and_landmarks_lie_on_the_avatar(
             owners = mask_owner[np.clip(px[:, 1], 0, camera.height - 1), np.clip(px[:, 0], 0, camera.width - 1)]
             assert np.mean(owners == truth.track_id - 1) > 0.6  # visible landmarks sit on their own avatar
         assert truths[0].speaking and not truths[1].speaking
+        camera.close()
+
+
+@pytest.fixture(scope="module")
+def one_person_world():
+    """ARI at (2, 5) facing +x; one person 2 m ahead, turned as each test needs."""
+    return World(WorldConfig(num_people=1, seed=2, robot_pose=(2.0, 5.0, 0.0), groups=0))
+
+
+@pytest.mark.parametrize(
+    ("heading", "visible", "occluded"),
+    [
+        (np.pi, ("nose", "right_eye", "left_eye"), ()),  # facing ARI
+        (0.0, (), ("nose", "right_eye", "left_eye")),  # the back of the head toward ARI
+        (np.pi / 2, ("left_eye", "left_ear", "left_wrist"), ("right_eye", "right_ear", "right_wrist")),  # left side
+    ],
+    ids=["front", "back", "side"],
+)
+def test_landmarks_on_the_far_side_of_the_head_or_behind_the_torso_are_occluded(
+    one_person_world, heading, visible, occluded
+):
+    world = one_person_world
+    world.crowd.position[:] = [[4.0, 5.0]]
+    world.crowd.heading[:] = heading
+    world.place_people()
+    mujoco.mj_forward(world.model, world.data)
+    index = PeopleIndex.build(world.model, 1)
+    for camera in (
+        FisheyeCamera(world.model, "ari/front_fisheye_camera", 800, 448),
+        PinholeCamera(world.model, "ari/head_front_camera", 320, 240),
+    ):
+        truth = people_truth(
+            world.model, world.data, camera, camera.render_frames(world.data), index, np.zeros(1, bool)
+        )
+        flags = dict(zip(LANDMARK_NAMES, truth[0].landmark_flags))
+        assert all(flags[name] == VISIBLE for name in visible), (type(camera).__name__, flags)
+        assert all(flags[name] == OCCLUDED for name in occluded), (type(camera).__name__, flags)
         camera.close()
 
 

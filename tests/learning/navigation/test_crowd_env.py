@@ -20,13 +20,12 @@ from gymnasium.utils.env_checker import check_env
 import ari_twin.learning.envs  # noqa: F401  (registers the ids)
 from ari_twin.learning.navigation.bench import BenchSetting, bench
 from ari_twin.learning.navigation.crowd_env import (
-    COLLISION_REWARD,
-    SUCCESS_REWARD,
     AriCrowdNavEnv,
     CrowdNavConfig,
     LearnedNavPolicy,
     observation,
 )
+from ari_twin.learning.navigation.crowd_rewards import COLLISION_REWARD, SUCCESS_REWARD, d65_components
 from ari_twin.learning.navigation.episode import NavEpisode
 from ari_twin.learning.navigation.robots import AriBase, HolonomicRobot
 from ari_twin.learning.navigation.scenarios import Scenario
@@ -81,6 +80,35 @@ def test_a_collision_costs_a_quarter_and_discomfort_costs_before_it():
     assert info["outcome"] == "collision_human"
     assert rewards[-1] == pytest.approx(COLLISION_REWARD)
     assert all(r <= 0.0 for r in rewards) and any(-0.25 < r < 0.0 for r in rewards[:-1])
+
+
+def test_d65_reward_is_eq_5_36_and_pays_the_final_state_for_the_steps_left():
+    weights = (0.4, 0.3, 0.1, 0.1, 0.1)
+    config = CrowdNavConfig(humans=0, holonomic=True, progress_weight=0.0, reward="d65", d65_weights=weights)
+    env = AriCrowdNavEnv(config)
+    env.reset(seed=0)
+    env.episode = _make_episode(env, _scene(np.zeros((0, 2)), np.zeros((0, 2))))
+    _, reward, *_ = env.step(np.array([1.0, 0.0]))  # 0.25 m toward the goal 8 m away, nobody around
+    r_g = 1.0 - 7.75 / 8.0
+    assert reward == pytest.approx(0.4 * r_g + 0.1 * 1.0 + 0.1 * 1.0)  # R_s = R_a = 1, R_c = R_v = 0 alone
+    _, rewards, info = _run_to_end(env, (1.0, 0.0))
+    assert info["outcome"] == "success"
+    steps_left = round((25.0 - env.episode.time_s) / 0.25)
+    components = d65_components(env.episode, corrected=False)
+    assert rewards[-1] == pytest.approx(float(np.dot(weights, components)) * (1 + steps_left))
+
+    env = AriCrowdNavEnv(dataclasses.replace(config, humans=1))
+    env.reset(seed=0)
+    env.episode = _make_episode(env, _scene([[0.0, 0.0]], [[0.0, 0.0]]))
+    _, rewards, info = _run_to_end(env, (1.0, 0.0))
+    assert info["outcome"] == "collision_human"
+    steps_left = round((25.0 - env.episode.time_s) / 0.25)
+    components = d65_components(env.episode, corrected=False)
+    assert components[1] == -1.0  # R_c: in contact
+    assert rewards[-1] == pytest.approx(float(np.dot(weights, components)) * (1 + steps_left))
+    assert rewards[-1] < 0.0
+    with pytest.raises(ValueError, match="d65_weights: 5 weights >= 0 summing to 1"):
+        AriCrowdNavEnv(dataclasses.replace(config, d65_weights=(0.5, 0.5)))
 
 
 def _make_episode(env: AriCrowdNavEnv, scenario: Scenario) -> NavEpisode:
@@ -141,3 +169,10 @@ def test_training_entry_point_at_a_tiny_budget(tmp_path):
     assert (out / "policy_best.pt").exists() and (out / "runs" / "state.json").exists()
     subprocess.run([*command, "--steps", "180"], check=True, capture_output=True, text=True, timeout=600)  # resumes
     assert [p["step"] for p in json.loads((out / "results.json").read_text())["curve"]] == [60, 120, 180]
+    warm = [*command[:4], str(tmp_path / "warm"), *flags, "--steps", "240", "--sac.discount", "0.9"]
+    subprocess.run([*warm, "--warm-start", str(out)], check=True, capture_output=True, text=True, timeout=600)
+    state = json.loads((tmp_path / "warm" / "runs" / "state.json").read_text())
+    assert state["warm_start"] == {"from": str(out), "step": 180}
+    assert [p["step"] for p in state["curve"]] == [60, 120, 180, 240]
+    refused = subprocess.run([*warm, "--warm-start", str(tmp_path)], capture_output=True, text=True, timeout=600)
+    assert refused.returncode == 2 and "runs/state.json not found" in refused.stderr
