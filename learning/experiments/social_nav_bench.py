@@ -1,7 +1,11 @@
-"""The social-navigation benchmark table: every peer policy on every scenario, paired episodes.
+"""The social-navigation benchmark table: every peer policy and our SAC on every scenario, paired episodes.
 
 Run: `python -m ari_twin.learning.experiments.social_nav_bench [--out results/social_nav_bench]
 [--policies orca,dwa] [--episodes 100] [--crowdnav-episodes 500] [--workers 2]`.
+Policies: the peers (`learning.navigation.peers`), and "sac" and "sac+shield", the committed checkpoint
+results/checkpoints/nav_crowdnav_sac.pt (trained on the circle with 5 people; it sees the nearest 5 of
+any crowd) bare and behind the safety shield; the learned ones drive ARI's base only, so they skip the
+holonomic settings.
 Settings: CrowdNav's circle and square crossing with 5, 10 and 20 people, and D6.5's room, the corridor,
 the doorway, the frontal approach and the group to join with their default people; each with the robot
 invisible and visible to the people, on ARI's base (fast fidelity); and CrowdNav's own case, circle
@@ -32,10 +36,14 @@ from ari_twin.learning.experiments.entry import experiment_parser, parse_config,
 from ari_twin.learning.experiments.plotting import new_axes, save_figure
 from ari_twin.learning.experiments.runner import run_jobs
 from ari_twin.learning.navigation.bench import BenchSetting, bench
-from ari_twin.learning.navigation.peers import PEERS, make_peer
+from ari_twin.learning.navigation.crowd_env import LearnedNavPolicy
+from ari_twin.learning.navigation.peers import PEERS, NavPolicy, make_peer
 from ari_twin.learning.navigation.scenarios import BUILDERS
+from ari_twin.learning.navigation.shield import ShieldedPolicy
 
 CROSSINGS = ("circle-crossing", "square-crossing")
+CHECKPOINT = Path("results/checkpoints/nav_crowdnav_sac.pt")
+LEARNED = ("sac", "sac+shield")  # the checkpoint, bare and shielded
 KEPT_PER_EPISODE = ("outcome", "time_to_goal_s", "min_distance_m", "personal_space_intrusion")
 COLUMNS = (
     ("success_rate", ".3f"),
@@ -55,8 +63,8 @@ COLUMNS = (
 class SocialNavBenchConfig:
     """Which policies, scenarios and how many episodes."""
 
-    policies: tuple[str, ...] = tuple(PEERS)
-    """Peer policies (names of learning.navigation.peers.PEERS)."""
+    policies: tuple[str, ...] = (*PEERS, *LEARNED)
+    """Peer policies (names of learning.navigation.peers.PEERS) and the learned ones (sac, sac+shield)."""
     scenarios: tuple[str, ...] = tuple(BUILDERS)
     """Scenarios (names of learning.navigation.scenarios.BUILDERS)."""
     crossing_humans: tuple[int, ...] = (5, 10, 20)
@@ -72,7 +80,7 @@ class SocialNavBenchConfig:
 
     def validate(self) -> None:
         """Raise ValueError on unknown names or counts below 1."""
-        for field, valid in (("policies", PEERS), ("scenarios", BUILDERS)):
+        for field, valid in (("policies", (*PEERS, *LEARNED)), ("scenarios", BUILDERS)):
             unknown = [name for name in getattr(self, field) if name not in valid]
             if unknown:
                 raise ValueError(f"unknown {field} {unknown}; valid: {', '.join(valid)}")
@@ -110,10 +118,23 @@ def setting_key(setting: BenchSetting) -> str:
     return f"{setting.scenario}_h{humans}_{seen}_{robot}"
 
 
+def make_policy(name: str) -> NavPolicy:
+    """A peer by name, or the learned checkpoint ("sac") and the same behind the shield ("sac+shield")."""
+    if name not in LEARNED:
+        return make_peer(name)
+    learned = LearnedNavPolicy.load(CHECKPOINT)
+    return ShieldedPolicy(learned) if name == "sac+shield" else learned
+
+
+def runs_for(policy: str, setting: BenchSetting) -> bool:
+    """Whether the table has this policy in this setting (the learned policies drive ARI's base only)."""
+    return not (policy in LEARNED and setting.holonomic)
+
+
 def _job(arguments: tuple[str, dict]) -> tuple[str, dict, dict]:
     policy, setting_fields = arguments
     setting = BenchSetting(**setting_fields)
-    result = bench(policy, make_peer(policy), setting)
+    result = bench(policy, make_policy(policy), setting)
     result["per_episode"] = [{k: m[k] for k in KEPT_PER_EPISODE} for m in result["per_episode"]]
     return policy, setting_fields, result
 
@@ -157,7 +178,7 @@ def plot(table: dict[str, dict[str, dict]], path: Path) -> None:
     ax.set_xticks(np.arange(len(keys)), keys, rotation=70, fontsize=6, ha="right")
     ax.set_ylabel("success rate")
     ax.set_ylim(0, 1.05)
-    ax.set_title("peer policies on the benchmark scenarios (paired episodes; ARI's base unless 'holonomic')")
+    ax.set_title("policies on the benchmark scenarios (paired episodes; ARI's base unless 'holonomic')")
     ax.legend(fontsize=7, ncol=len(policies))
     save_figure(fig, path)
 
@@ -175,14 +196,17 @@ def main() -> None:
         (policy, dataclasses.asdict(setting))
         for setting in settings
         for policy in config.policies
-        if args.restart or not (runs / f"{policy}__{setting_key(setting)}.json").exists()
+        if runs_for(policy, setting)
+        and (args.restart or not (runs / f"{policy}__{setting_key(setting)}.json").exists())
     ]
     for policy, fields, result in tqdm(run_jobs(_job, jobs, config.workers), total=len(jobs), desc="jobs"):
         write_json(runs / f"{policy}__{setting_key(BenchSetting(**fields))}.json", result, indent=None)
     table: dict[str, dict[str, dict]] = {}
     for setting in settings:
         key = setting_key(setting)
-        table[key] = {p: json.loads((runs / f"{p}__{key}.json").read_text()) for p in config.policies}
+        table[key] = {
+            p: json.loads((runs / f"{p}__{key}.json").read_text()) for p in config.policies if runs_for(p, setting)
+        }
     summaries = {
         key: {p: {k: v for k, v in r.items() if k != "per_episode"} for p, r in results.items()}
         for key, results in table.items()

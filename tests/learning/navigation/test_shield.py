@@ -54,3 +54,16 @@ def test_a_clear_command_passes_unchanged():
 def test_bad_shield_settings_are_refused(horizon, margin):
     with pytest.raises(ValueError, match="shield: horizon_s must be > 0 and margin_m >= 0"):
         ShieldedPolicy(GoToGoal(), horizon, margin)
+
+
+def test_the_benchmark_table_takes_the_committed_checkpoint_bare_and_shielded():
+    from ari_twin.learning.experiments.social_nav_bench import CHECKPOINT, make_policy, runs_for
+    from ari_twin.learning.navigation.bench import BenchSetting
+    from ari_twin.learning.navigation.crowd_env import LearnedNavPolicy
+
+    assert CHECKPOINT.exists()
+    assert isinstance(make_policy("sac"), LearnedNavPolicy)
+    shielded = make_policy("sac+shield")
+    assert isinstance(shielded, ShieldedPolicy) and isinstance(shielded.policy, LearnedNavPolicy)
+    assert runs_for("sac", BenchSetting()) and not runs_for("sac+shield", BenchSetting(holonomic=True))
+    assert runs_for("orca", BenchSetting(holonomic=True))
