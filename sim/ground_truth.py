@@ -189,15 +189,21 @@ def people_truth(
         if inside.any():
             distance = np.linalg.norm(points[front][inside], axis=1)
             visibility = float(_seen(camera, frames.depth, pixels[inside], distance).mean())
-        landmarks, flags = _landmarks(camera, data, frames, index, k)
+        landmarks, flags = _landmarks(camera, data, frames.depth, frames.segmentation, index, k)
         truths.append(PersonTruth(k + 1, full_box, visible_box, visibility, landmarks, flags, bool(speaking[k])))
     return truths
 
 
 def _landmarks(
-    camera: Camera, data: mujoco.MjData, frames: CameraFrames, index: PeopleIndex, person: int
+    camera: Camera,
+    data: mujoco.MjData,
+    depth: np.ndarray,
+    segmentation: np.ndarray,
+    index: PeopleIndex,
+    person: int,
 ) -> tuple[np.ndarray, np.ndarray]:
-    """Person `person`'s 18 landmarks in pixels (NaN behind the lens) and their flags (module docstring)."""
+    """Person `person`'s 18 landmarks in pixels (NaN behind the lens) and their flags (module docstring), from
+    the frame's radial depth and geom ids (H, W)."""
     optical = camera.world_to_optical(data, data.site_xpos[index.landmark_sites[person]])
     front = _in_front(camera, optical)
     pixels = np.full((len(optical), 2), np.nan)
@@ -205,17 +211,19 @@ def _landmarks(
         pixels[front] = camera.project(optical[front])
     flags = np.full(len(optical), OUT_OF_VIEW)
     inside = front & _in_image(camera, np.nan_to_num(pixels, nan=-1.0))
-    if inside.any() and frames.depth is not None and frames.segmentation is not None:
+    if inside.any():
         rows = np.flatnonzero(inside)
         x, y = pixels[inside, 0].astype(int), pixels[inside, 1].astype(int)
         on_part = np.zeros(len(rows), bool)
         for dx, dy in _NEIGHBOURHOOD:  # within a pixel: a far head is a few pixels wide
-            geom = frames.segmentation[np.clip(y + dy, 0, camera.height - 1), np.clip(x + dx, 0, camera.width - 1)]
+            geom = segmentation[np.clip(y + dy, 0, camera.height - 1), np.clip(x + dx, 0, camera.width - 1)]
             owner = np.where(geom >= 0, index.geom_person[np.maximum(geom, 0)], -1)
             segment = np.where(geom >= 0, index.geom_segment[np.maximum(geom, 0)], -1)
             on_part |= (owner == person) & (segment >= 0) & _LANDMARK_PARTS[rows, np.maximum(segment, 0)]
-        depth = frames.depth[np.clip(y, 0, camera.height - 1), np.clip(x, 0, camera.width - 1)]
-        near_side = depth >= np.linalg.norm(optical[inside], axis=1) - SURFACE_TOLERANCE_M  # at its own pixel
+        near_side = (  # what the landmark's own pixel shows lies at most the tolerance in front of it
+            depth[np.clip(y, 0, camera.height - 1), np.clip(x, 0, camera.width - 1)]
+            >= np.linalg.norm(optical[inside], axis=1) - SURFACE_TOLERANCE_M
+        )  # at its own pixel
         seen = on_part & (near_side | ~_ON_SURFACE[rows])
         flags[inside] = np.where(seen, VISIBLE, OCCLUDED)
     return pixels, flags

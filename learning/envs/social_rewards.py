@@ -22,6 +22,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ari_twin.sim.people.crowd import Rectangle
+from ari_twin.sim.people.pedestrians import Disc
 from ari_twin.sim.people.social_force import SocialForceParameters
 from ari_twin.sim.people.vector_math import row_norms
 
@@ -46,8 +47,8 @@ def angle_between(directions: np.ndarray, vectors: np.ndarray) -> np.ndarray:
     return np.arccos(np.clip(cos, -1.0, 1.0))
 
 
-def distances_to_robot(footprint: Rectangle, people_xy: np.ndarray) -> np.ndarray:
-    """Distance (N,) [m] from each person's centre (N, 2) to ARI's footprint."""
+def distances_to_robot(footprint: Rectangle | Disc, people_xy: np.ndarray) -> np.ndarray:
+    """Distance (N,) [m] from each person's centre (N, 2) to the robot's footprint (0 inside it)."""
     return row_norms(people_xy - footprint.closest_points(people_xy))
 
 

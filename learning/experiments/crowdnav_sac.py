@@ -41,7 +41,7 @@ from ari_twin.learning.navigation.bench import BenchSetting, bench
 from ari_twin.learning.navigation.crowd_env import AriCrowdNavEnv, CrowdNavConfig, LearnedNavPolicy
 from ari_twin.learning.navigation.crowd_rewards import check_weights
 from ari_twin.learning.navigation.episode import STEP_S
-from ari_twin.learning.navigation.peers import NavPolicy
+from ari_twin.learning.navigation.peers import PEERS, NavPolicy
 from ari_twin.learning.navigation.shield import ShieldedPolicy
 from ari_twin.learning.rl.replay import ReplayBuffer
 from ari_twin.learning.rl.sac import SAC, SACConfig
@@ -202,13 +202,10 @@ def test(config: CrowdNavSACConfig, policy: NavPolicy, name: str) -> dict:
     return result
 
 
-def _episodes(results: dict, part: str) -> list[dict]:
-    return results["test_shielded"].get(part, {}).get("per_episode", [])
-
-
 def paired_with_peers(fast: dict, peers: Path) -> dict[str, dict]:
-    """McNemar's exact test of success, the learned policy against each peer on the same test episodes
-    (their runs in results/social_nav_bench/runs), Holm-corrected; {} when the peers' runs are not there."""
+    """McNemar's exact test of success, the learned policy (`fast`, a bench result) against each peer policy
+    on the same test episodes (their runs in results/social_nav_bench/runs; the learned policies' own runs
+    there are left out), Holm-corrected; {} when the peers' runs are not there."""
     setting = BenchSetting(**fast["setting"])
     key = setting_key(dataclasses.replace(setting, fidelity="fast"))
     ours = np.array([m["outcome"] == "success" for m in fast["per_episode"]])
@@ -216,8 +213,8 @@ def paired_with_peers(fast: dict, peers: Path) -> dict[str, dict]:
     for path in sorted(peers.glob(f"*__{key}.json")):
         peer = json.loads(path.read_text())
         theirs = np.array([m["outcome"] == "success" for m in peer["per_episode"]])
-        if len(theirs) == len(ours):
-            tests[f"sac vs {peer['policy']}"] = mcnemar(ours, theirs)
+        if peer["policy"] in PEERS and len(theirs) == len(ours):
+            tests[f"{fast['policy']} vs {peer['policy']}"] = mcnemar(ours, theirs)
     holm_correct(tests)
     return tests
 
@@ -253,9 +250,11 @@ def main() -> None:
     }
     if config.shield:
         shielded = ShieldedPolicy(policy)
-        results["test_shielded"] = test(config, shielded, "sac+shield")
-        results["paired_shielded"] = paired_with_peers(results["test_shielded"]["fast"], PEER_RUNS)
-        steps = sum(round(m["duration_s"] / STEP_S) for part in ("fast", "physics") for m in _episodes(results, part))
+        tested = test(config, shielded, "sac+shield")
+        runs = [tested[part] for part in ("fast", "physics") if part in tested]
+        steps = sum(round(m["duration_s"] / STEP_S) for run in runs for m in run["per_episode"])
+        results["test_shielded"] = tested
+        results["paired_shielded"] = paired_with_peers(tested["fast"], PEER_RUNS)
         results["shield_interventions"] = {"commands_replaced": shielded.interventions, "steps": steps}
     write_json(args.out / "results.json", results)
     plot(state["curve"], args.out / "curve.png")

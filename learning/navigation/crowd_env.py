@@ -32,7 +32,13 @@ import numpy as np
 from ari_twin.base.geometry import rot2d
 from ari_twin.learning.envs.twin import Fidelity
 from ari_twin.learning.navigation.bench import BenchSetting, make_robot
-from ari_twin.learning.navigation.crowd_rewards import RewardKind, check_weights, crowdnav_reward, d65_reward
+from ari_twin.learning.navigation.crowd_rewards import (
+    COLLISIONS,
+    RewardKind,
+    check_weights,
+    crowdnav_reward,
+    d65_reward,
+)
 from ari_twin.learning.navigation.episode import NavEpisode, NavState
 from ari_twin.learning.navigation.metrics import episode_metrics
 from ari_twin.learning.navigation.robots import AriBase, HolonomicRobot, Robot
@@ -123,7 +129,7 @@ class AriCrowdNavEnv(gym.Env):
             reward += d65_reward(episode, outcome, c.d65_weights, c.d65_corrected)
         else:
             reward += crowdnav_reward(episode, outcome)
-        terminated = outcome in ("success", "collision_human", "collision_wall")
+        terminated = outcome == "success" or outcome in COLLISIONS
         truncated = outcome == "timeout"
         info: dict = {"outcome": outcome} if outcome else {}
         if outcome is not None:

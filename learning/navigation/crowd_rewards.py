@@ -20,12 +20,12 @@ import numpy as np
 from ari_twin.learning.envs.social_rewards import (
     COMPONENTS,
     SocialRewardParameters,
+    distances_to_robot,
     social_reward_components,
 )
 from ari_twin.learning.navigation.episode import NavEpisode, Outcome
 from ari_twin.learning.navigation.robots import AriBase
 from ari_twin.learning.navigation.scenarios import DISCOMFORT_M
-from ari_twin.sim.people.vector_math import row_norms
 
 RewardKind = Literal["crowdnav", "d65"]
 SUCCESS_REWARD = 1.0  # CrowdNav's rewards
@@ -54,14 +54,14 @@ def check_weights(weights: tuple[float, ...]) -> None:
 
 
 def d65_components(episode: NavEpisode, corrected: bool) -> np.ndarray:
-    """(R_g, R_c, R_s, R_a, R_v) now; distances from the people's centres to ARI's footprint (a disc's
-    disc for the holonomic robot), the people facing where they walk."""
+    """(R_g, R_c, R_s, R_a, R_v) now; distances from the people's centres to ARI's footprint (the disc of
+    the holonomic robot), the people facing where they walk."""
     scenario, robot = episode.scenario, episode.robot
     start_to_goal = float(np.hypot(*(scenario.robot_goal - scenario.robot_start[:2])))
     parameters = SocialRewardParameters(goal_normaliser_m=max(start_to_goal, 1e-6), corrected=corrected)
     people = scenario.people
     speed = float(robot.twist[0]) if isinstance(robot, AriBase) else float(np.hypot(*robot.velocity))
-    distances = row_norms(people.position - robot.body(robot.pose).closest_points(people.position))
+    distances = distances_to_robot(robot.body(robot.pose), people.position)
     return social_reward_components(
         robot.pose, speed, scenario.robot_goal, people.position, distances, people.heading, parameters
     )

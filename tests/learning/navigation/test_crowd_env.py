@@ -176,3 +176,18 @@ def test_training_entry_point_at_a_tiny_budget(tmp_path):
     assert [p["step"] for p in state["curve"]] == [60, 120, 180, 240]
     refused = subprocess.run([*warm, "--warm-start", str(tmp_path)], capture_output=True, text=True, timeout=600)
     assert refused.returncode == 2 and "runs/state.json not found" in refused.stderr
+
+
+def test_the_learned_policy_is_paired_with_the_peers_runs_only(tmp_path):
+    from ari_twin.learning.experiments.crowdnav_sac import paired_with_peers
+    from ari_twin.learning.experiments.social_nav_bench import setting_key
+
+    setting = BenchSetting(episodes=4)
+    ours = {"policy": "sac+shield", "setting": dataclasses.asdict(setting)}
+    ours["per_episode"] = [{"outcome": o} for o in ("success", "success", "success", "timeout")]
+    for policy, outcomes in (("orca", ("collision_human",) * 4), ("sac", ("success",) * 4)):
+        run = {"policy": policy, "per_episode": [{"outcome": o} for o in outcomes]}
+        (tmp_path / f"{policy}__{setting_key(setting)}.json").write_text(json.dumps(run))
+    tests = paired_with_peers(ours, tmp_path)
+    assert list(tests) == ["sac+shield vs orca"]  # the learned policy's own run there is no peer
+    assert tests["sac+shield vs orca"]["only_a"] == 3 and tests["sac+shield vs orca"]["only_b"] == 0
