@@ -10,7 +10,21 @@ from types import ModuleType
 from typing import NoReturn, Protocol, cast
 
 from ari_twin.base.errors import AriTwinError
-from ari_twin.cli import check_limits, demo, export_urdf, info, nav_bench, play_motion, render, retarget, run_policy
+from ari_twin.cli import (
+    check_limits,
+    dataset,
+    demo,
+    eval_perception,
+    export_urdf,
+    info,
+    nav_bench,
+    play_motion,
+    render,
+    retarget,
+    run_policy,
+    track,
+    train_perception,
+)
 
 
 class Command(Protocol):
@@ -33,6 +47,10 @@ _MODULES: tuple[ModuleType, ...] = (
     retarget,
     check_limits,
     render,
+    dataset,
+    train_perception,
+    eval_perception,
+    track,
     run_policy,
     nav_bench,
     demo,

@@ -23,7 +23,7 @@ import numpy as np
 from tqdm import tqdm
 
 from ari_twin.base.errors import ConfigError
-from ari_twin.cli.render import PANEL_HEIGHT, ari_camera
+from ari_twin.cli.render import PANEL_HEIGHT
 from ari_twin.learning.envs import ari_env_class
 from ari_twin.learning.envs.reward_families import parse_task_spec
 from ari_twin.learning.envs.twin_env import TwinEnv
@@ -31,6 +31,7 @@ from ari_twin.learning.evaluation.episodes import Policy, run_episode, world_see
 from ari_twin.learning.evaluation.policies import adapt, check_fits, family_name, load_pearl, reference_policy
 from ari_twin.learning.experiments.families import FAMILIES
 from ari_twin.sim.video import OffscreenRenderer, write_video
+from ari_twin.sim.world import ari_camera
 
 VIDEO_PEOPLE_DT_S = 0.04
 FRAMES_PER_STEP = 5  # 0.2 s steps at 25 frames per second

@@ -16,35 +16,23 @@ import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 
-import mujoco
 import numpy as np
 
 from ari_twin.base.argtypes import float_in, int_in, output_file, output_folder
 from ari_twin.base.errors import ConfigError
 from ari_twin.controllers.ari import AriController
 from ari_twin.sim.audio import SoundMapConfig, bin_centres, sound_map
-from ari_twin.sim.cameras import Camera, FisheyeCamera, PinholeCamera
 from ari_twin.sim.ground_truth import PeopleIndex, SequenceRecorder, people_truth
 from ari_twin.sim.overlays import draw_truth, sound_panel
 from ari_twin.sim.video import OffscreenRenderer, write_video
-from ari_twin.sim.world import ROBOT_PREFIX, SCENARIOS, World, WorldConfig
+from ari_twin.sim.world import CAMERA_HEIGHT_PX, SCENARIOS, World, WorldConfig, ari_camera
 
 MAX_SECONDS = 3600.0  # longest video `render` makes
 
 NAME = "render"
 HELP = "a world with people: ARI's cameras and an observer, as one video"
 VIEWS = ("fisheye", "head", "external")
-PANEL_HEIGHT = 448  # [px], every panel of a mosaic video
-
-
-def ari_camera(model: mujoco.MjModel, view: str, quality: str = "fast") -> Camera:
-    """ARI's torso fisheye ("fisheye", 800 x 448) or head camera ("head", 597 x 448: 80 deg wide) in a world
-    built with ROBOT_PREFIX."""
-    if view == "fisheye":
-        return FisheyeCamera(model, ROBOT_PREFIX + "front_fisheye_camera", 800, PANEL_HEIGHT, quality=quality)
-    if view == "head":
-        return PinholeCamera(model, ROBOT_PREFIX + "head_front_camera", 597, PANEL_HEIGHT, quality=quality)
-    raise ConfigError(f"unknown camera view '{view}'; valid: fisheye, head")
+PANEL_HEIGHT = CAMERA_HEIGHT_PX  # [px], every panel of a mosaic video
 
 
 @dataclass(frozen=True, kw_only=True)

@@ -31,6 +31,7 @@ from ari_twin.sim.people.avatar import LANDMARK_NAMES, SEGMENTS, SURFACE_LANDMAR
 DEPTH_TOLERANCE_M = 0.12  # a surface sample inside the body may lie this far behind the visible surface
 SURFACE_TOLERANCE_M = 0.05  # the nose capsule stands 3 cm proud of the nose landmark; the head is ~0.2 m deep
 VISIBLE, OCCLUDED, OUT_OF_VIEW = 2, 1, 0
+NECK = LANDMARK_NAMES.index("neck")
 # (18, segments): which segments' pixels show each landmark; (18,): the face's landmarks.
 _LANDMARK_PARTS = np.array([[seg in landmark_part(name) for seg in SEGMENTS] for name in LANDMARK_NAMES])
 _ON_SURFACE = np.array([name in SURFACE_LANDMARKS for name in LANDMARK_NAMES])
@@ -67,6 +68,7 @@ class PersonTruth(NamedTuple):
     landmarks: np.ndarray  # (18, 2) [px]
     landmark_flags: np.ndarray  # (18,) int
     speaking: bool
+    distance_m: float = float("nan")  # from the camera to the person's neck landmark
 
 
 @dataclass(frozen=True)
@@ -190,7 +192,19 @@ def people_truth(
             distance = np.linalg.norm(points[front][inside], axis=1)
             visibility = float(_seen(camera, frames.depth, pixels[inside], distance).mean())
         landmarks, flags = _landmarks(camera, data, frames.depth, frames.segmentation, index, k)
-        truths.append(PersonTruth(k + 1, full_box, visible_box, visibility, landmarks, flags, bool(speaking[k])))
+        neck = camera.world_to_optical(data, data.site_xpos[index.landmark_sites[k, NECK]][None])[0]
+        truths.append(
+            PersonTruth(
+                k + 1,
+                full_box,
+                visible_box,
+                visibility,
+                landmarks,
+                flags,
+                bool(speaking[k]),
+                float(np.linalg.norm(neck)),
+            )
+        )
     return truths
 
 
@@ -232,8 +246,12 @@ def _landmarks(
 class SequenceRecorder:
     """Collects per-frame ground truth and writes MOTChallenge gt.txt and COCO-keypoints JSON."""
 
-    def __init__(self, camera_name: str, width: int, height: int) -> None:
+    def __init__(
+        self, camera_name: str, width: int, height: int, image_pattern: str = "{camera}/{frame:06d}.png"
+    ) -> None:
+        """`image_pattern` names frame f's image file (1-based) in the COCO document, with {camera} and {frame}."""
         self.camera_name, self.width, self.height = camera_name, width, height
+        self.image_pattern = image_pattern
         self.frames: list[list[PersonTruth]] = []
 
     def add(self, truths: list[PersonTruth]) -> None:
@@ -259,7 +277,7 @@ class SequenceRecorder:
             images.append(
                 {
                     "id": f,
-                    "file_name": f"{self.camera_name}/{f:06d}.png",
+                    "file_name": self.image_pattern.format(camera=self.camera_name, frame=f),
                     "width": self.width,
                     "height": self.height,
                     "frame_id": f,
@@ -287,6 +305,7 @@ class SequenceRecorder:
                         "num_keypoints": int(np.sum(t.landmark_flags > 0)),
                         "visibility": t.visibility,
                         "speaking": t.speaking,
+                        "distance_m": round(t.distance_m, 3),
                     }
                 )
         category = {
@@ -303,7 +322,7 @@ class SequenceRecorder:
         root = Path(folder) / self.camera_name
         mot, coco = root / "gt" / "gt.txt", root / "keypoints.json"
         with atomic_output(mot) as tmp:
-            tmp.write_text("\n".join(self.mot_lines()) + "\n")
+            tmp.write_text("".join(line + "\n" for line in self.mot_lines()))
         with atomic_output(coco) as tmp:
             tmp.write_text(json.dumps(self.coco()))
         return [mot, coco]

@@ -29,11 +29,25 @@ _COLOURS = np.array(
 )
 
 
+def track_colour(track_id: int) -> tuple[int, int, int]:
+    """The palette colour (RGB) of a track id (1-based)."""
+    r, g, b = (int(c) for c in _COLOURS[(track_id - 1) % len(_COLOURS)])
+    return r, g, b
+
+
+def draw_skeleton(image: np.ndarray, landmarks: np.ndarray, shown: np.ndarray, colour: tuple[int, int, int]) -> None:
+    """Draw, in place, the COCO-18 limbs between shown landmarks (18, 2) [px] (shown: (18,) bool)."""
+    for a, b in SKELETON_EDGES:
+        if shown[a] and shown[b]:
+            pa, pb = (tuple(int(v) for v in landmarks[i]) for i in (a, b))
+            cv2.line(image, pa, pb, colour, 2, cv2.LINE_AA)
+
+
 def draw_truth(image: np.ndarray, truths: list[PersonTruth]) -> np.ndarray:
     """A copy of `image` with each person's boxes (thin: full, thick: visible), id, skeleton and speaker mark."""
     image = image.copy()
     for t in truths:
-        colour = tuple(int(c) for c in _COLOURS[(t.track_id - 1) % len(_COLOURS)])
+        colour = track_colour(t.track_id)
         if t.full_box is not None:
             x0, y0, x1, y1 = (int(v) for v in t.full_box)
             cv2.rectangle(image, (x0, y0), (x1, y1), colour, 1)
@@ -42,10 +56,7 @@ def draw_truth(image: np.ndarray, truths: list[PersonTruth]) -> np.ndarray:
             cv2.rectangle(image, (x0, y0), (x1, y1), colour, 2)
             label = f"{t.track_id} {t.visibility:.2f}" + (" speaking" if t.speaking else "")
             cv2.putText(image, label, (x0, max(12, y0 - 4)), cv2.FONT_HERSHEY_SIMPLEX, 0.45, colour, 1, cv2.LINE_AA)
-        for a, b in SKELETON_EDGES:
-            if t.landmark_flags[a] == VISIBLE and t.landmark_flags[b] == VISIBLE:
-                pa, pb = (tuple(int(v) for v in t.landmarks[i]) for i in (a, b))
-                cv2.line(image, pa, pb, colour, 2, cv2.LINE_AA)
+        draw_skeleton(image, t.landmarks, t.landmark_flags == VISIBLE, colour)
         for point, flag in zip(t.landmarks, t.landmark_flags):
             if flag in (VISIBLE, OCCLUDED):
                 centre = tuple(int(v) for v in point)

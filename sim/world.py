@@ -19,6 +19,7 @@ from ari_twin.base.errors import ConfigError
 from ari_twin.base.geometry import local_to_world, yaw_quat
 from ari_twin.models import ARI_XML
 from ari_twin.models.ari_v1 import FOOTPRINT_CENTRE_M, FOOTPRINT_HALF_M
+from ari_twin.sim.cameras import Camera, FisheyeCamera, PinholeCamera
 from ari_twin.sim.people.avatar import (
     SEGMENTS,
     CrowdPose,
@@ -29,11 +30,13 @@ from ari_twin.sim.people.avatar import (
     sample_look,
 )
 from ari_twin.sim.people.crowd import Crowd, CrowdParameters, Rectangle
+from ari_twin.sim.room_look import RoomLook
 from ari_twin.sim.simulation import Simulation, control_substeps
 
 Scenario = Literal["reception", "waiting_room", "corridor"]
 SCENARIOS: tuple[str, ...] = get_args(Scenario)
 ROBOT_PREFIX = "ari/"
+CAMERA_HEIGHT_PX = 448  # ARI's cameras as the twin renders them: fisheye 800 x 448, head 597 x 448
 WALL_HEIGHT_M = 2.6
 # Furniture: footprint half sizes (x, y) and height [m], our estimates of common pieces.
 FURNITURE = {
@@ -74,6 +77,7 @@ class WorldConfig:
     seed: int = 0
     furniture: tuple[FurniturePiece, ...] | None = field(default=None)
     behaviour: CrowdParameters | None = None  # None: the crowd's defaults
+    look: RoomLook = field(default_factory=RoomLook)  # materials and lights
 
     def resolved(self) -> WorldConfig:
         """The configuration with the scenario's values filled in, validated."""
@@ -93,6 +97,7 @@ class WorldConfig:
         if not (0.0 < robot[0] < room[0] and 0.0 < robot[1] < room[1]):
             raise ConfigError(f"robot_pose {tuple(robot)} is outside the {room[0]:g} x {room[1]:g} m room")
         furniture = self.furniture if self.furniture is not None else scenario_furniture(self.scenario, room)
+        self.look.validate()
         resolved = WorldConfig(
             scenario=self.scenario,
             room_size_m=(float(room[0]), float(room[1])),
@@ -104,6 +109,7 @@ class WorldConfig:
             seed=self.seed,
             furniture=tuple(furniture),
             behaviour=self.behaviour,
+            look=self.look,
         )
         capacity = max_people(resolved)
         if self.num_people > capacity:
@@ -193,23 +199,26 @@ def build_world_mjcf(config: WorldConfig, looks: list[PersonLook]) -> mjcf.RootE
     arena.option.flag.autoreset = "disable"
     visual_global = getattr(arena.visual, "global")
     visual_global.offwidth, visual_global.offheight = 1920, 1080
-    arena.visual.headlight.ambient = (0.3, 0.3, 0.3)
+    room = config.look
+    arena.visual.headlight.ambient = (room.ambient,) * 3
     arena.visual.headlight.diffuse = (0.25, 0.25, 0.25)
     arena.visual.headlight.specular = (0, 0, 0)
     floor_texture = arena.asset.add(
         "texture",
         name="floor",
         type="2d",
-        builtin="checker",
+        builtin=room.floor_pattern,
         width=512,
         height=512,
-        rgb1=(0.72, 0.66, 0.58),
-        rgb2=(0.66, 0.6, 0.52),
+        rgb1=room.floor_colours[0],
+        rgb2=room.floor_colours[1],
         mark="edge",
-        markrgb=(0.5, 0.46, 0.4),
+        markrgb=room.floor_mark,
     )
-    floor_material = arena.asset.add("material", name="floor", texture=floor_texture, texrepeat=(lx, ly))
-    wall_material = arena.asset.add("material", name="wall", rgba=(0.9, 0.9, 0.86, 1))
+    floor_material = arena.asset.add(
+        "material", name="floor", texture=floor_texture, texrepeat=(lx / room.floor_tile_m, ly / room.floor_tile_m)
+    )
+    wall_material = arena.asset.add("material", name="wall", rgba=(*room.wall, 1))
     world = arena.worldbody
     world.add(
         "geom", name="floor", type="plane", size=[lx / 2, ly / 2, 0.1], pos=[lx / 2, ly / 2, 0], material=floor_material
@@ -228,29 +237,21 @@ def build_world_mjcf(config: WorldConfig, looks: list[PersonLook]) -> mjcf.RootE
         type="box",
         pos=[lx / 2, ly / 2, WALL_HEIGHT_M + t],
         size=[lx / 2, ly / 2, t],
-        material=arena.asset.add("material", name="ceiling", rgba=(0.95, 0.95, 0.95, 1), emission=0.4),
+        material=arena.asset.add("material", name="ceiling", rgba=(*room.ceiling, 1), emission=0.4),
         contype=0,
         conaffinity=0,
     )
-    # Fixed lights: a soft directional key light and two ceiling lights, so views do not change shading as they turn.
-    world.add(
-        "light",
-        name="sun",
-        directional=True,
-        pos=[lx / 2, ly / 2, 6],
-        dir=[0.3, 0.2, -1],
-        diffuse=(0.5, 0.5, 0.5),
-        castshadow=True,
-    )
-    for k, x in enumerate((lx / 3, 2 * lx / 3)):
+    # Lights are fixed in the world, so views do not change shading as they turn.
+    for k, light in enumerate(room.lights):
         world.add(
             "light",
-            name=f"ceiling{k}",
-            pos=[x, ly / 2, WALL_HEIGHT_M],
-            dir=[0, 0, -1],
-            diffuse=(0.3, 0.3, 0.3),
-            attenuation=(1, 0.05, 0),
-            castshadow=False,
+            name="sun" if k == 0 and light.directional else f"light{k}",
+            directional=light.directional,
+            pos=[lx / 2, ly / 2, 6] if light.directional else [light.at[0] * lx, light.at[1] * ly, WALL_HEIGHT_M],
+            dir=list(light.direction),
+            diffuse=(light.diffuse,) * 3,
+            attenuation=(1, 0, 0) if light.directional else (1, 0.05, 0),
+            castshadow=light.shadows,
         )
     world.add(
         "camera",
@@ -381,3 +382,13 @@ class World:
         positions, rotations = pose_segments(self._heights, self._builds, pose)
         self.data.mocap_pos[self.mocap.ravel()] = positions.reshape(-1, 3)
         self.data.mocap_quat[self.mocap.ravel()] = matrices_to_quats(rotations).reshape(-1, 4)
+
+
+def ari_camera(model: mujoco.MjModel, view: str, quality: str = "fast") -> Camera:
+    """ARI's torso fisheye ("fisheye", 800 x 448) or head camera ("head", 597 x 448: 80 deg wide) in a world
+    built with ROBOT_PREFIX."""
+    if view == "fisheye":
+        return FisheyeCamera(model, ROBOT_PREFIX + "front_fisheye_camera", 800, CAMERA_HEIGHT_PX, quality=quality)
+    if view == "head":
+        return PinholeCamera(model, ROBOT_PREFIX + "head_front_camera", 597, CAMERA_HEIGHT_PX, quality=quality)
+    raise ConfigError(f"unknown camera view '{view}'; valid: fisheye, head")

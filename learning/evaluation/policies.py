@@ -11,6 +11,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ari_twin.base.checkpoint import CheckpointError
 from ari_twin.base.errors import ConfigError
 from ari_twin.learning.envs import ARI_ENVS
 from ari_twin.learning.envs.task_conditioned import TaskConditionedEnv
@@ -19,7 +20,6 @@ from ari_twin.learning.evaluation.episodes import Policy, kept_generator, world_
 from ari_twin.learning.evaluation.scripted import BEST_FIXED, scripted_policy
 from ari_twin.learning.experiments.families import FAMILIES
 from ari_twin.learning.experiments.rollouts import action_scale, infer_task
-from ari_twin.learning.rl.checkpoint import CheckpointError
 from ari_twin.learning.rl.pearl import PEARL
 from ari_twin.learning.rl.spaces import box_size
 

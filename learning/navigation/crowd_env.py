@@ -29,6 +29,7 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 
+from ari_twin.base.checkpoint import CheckpointError
 from ari_twin.base.geometry import rot2d
 from ari_twin.learning.envs.twin import Fidelity
 from ari_twin.learning.navigation.bench import BenchSetting, make_robot
@@ -43,7 +44,6 @@ from ari_twin.learning.navigation.episode import NavEpisode, NavState
 from ari_twin.learning.navigation.metrics import episode_metrics
 from ari_twin.learning.navigation.robots import AriBase, HolonomicRobot, Robot
 from ari_twin.learning.navigation.scenarios import make_scenario
-from ari_twin.learning.rl.checkpoint import CheckpointError
 from ari_twin.learning.rl.sac import SAC
 from ari_twin.sim.people.pedestrians import Motion
 

@@ -23,7 +23,7 @@ import numpy as np
 import torch
 from torch import nn
 
-from ari_twin.learning.rl.checkpoint import CheckpointError, read_checkpoint, restore_modules, save_checkpoint
+from ari_twin.base.checkpoint import CheckpointError, read_checkpoint, restore_modules, save_checkpoint
 from ari_twin.learning.rl.networks import built_with, mlp
 from ari_twin.learning.rl.sac import MAX_LAYER_WIDTH, SoftActorCritic, soft_update
 

@@ -17,7 +17,7 @@ import numpy as np
 import torch
 from torch import nn
 
-from ari_twin.learning.rl.checkpoint import (
+from ari_twin.base.checkpoint import (
     CheckpointError,
     load_checkpoint,
     read_checkpoint,

@@ -25,7 +25,7 @@ import numpy as np
 import torch
 from torch import nn
 
-from ari_twin.learning.rl.checkpoint import CheckpointError, load_checkpoint, restore_modules, save_checkpoint
+from ari_twin.base.checkpoint import CheckpointError, load_checkpoint, restore_modules, save_checkpoint
 from ari_twin.learning.rl.networks import PerActionMLP, built_with, mlp
 from ari_twin.learning.rl.replay import ReplayBuffer
 

@@ -15,8 +15,8 @@ import numpy as np
 import pytest
 import torch
 
+from ari_twin.base.checkpoint import save_checkpoint
 from ari_twin.cli.main import main
-from ari_twin.learning.rl.checkpoint import save_checkpoint
 from ari_twin.learning.rl.pearl import PEARL, PEARLConfig
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -67,6 +67,7 @@ def make_inputs(folder: Path) -> dict[str, Path]:
     _npz(add("poses.npz"), poses=upright, fps=np.array(15.0))
     add("strings.json").write_text('{"frames": [["a"]]}')
     add("garbage.bvh").write_text("hello\n")
+    add("garbage.mp4").write_bytes(np.random.default_rng(1).bytes(500))
     add("unknown_skeleton.bvh").write_text(
         "HIERARCHY\nROOT a\n{\n OFFSET 0 0 0\n CHANNELS 3 Xrotation Yrotation Zrotation\n}\n"
         "MOTION\nFrames: 1\nFrame Time: 0.1\n0 0 0\n"

@@ -10,10 +10,10 @@ import imageio.v3 as iio
 import numpy as np
 import pytest
 
+from ari_twin.base.checkpoint import CheckpointError
 from ari_twin.cli.main import main
 from ari_twin.cli.policy_runs import PolicyRun, record_video, score
 from ari_twin.learning.evaluation.policies import load_pearl
-from ari_twin.learning.rl.checkpoint import CheckpointError
 from ari_twin.learning.rl.pearl import PEARL, PEARLConfig
 
 TINY = {

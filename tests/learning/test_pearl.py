@@ -124,7 +124,7 @@ def test_sac_200_baseline_smoke():
 
 
 def test_pearl_checkpoint_round_trip_and_mismatch(tmp_path):
-    from ari_twin.learning.rl.checkpoint import CheckpointError
+    from ari_twin.base.checkpoint import CheckpointError
 
     agent = PEARL(2, 2, PEARLConfig(conditioning="rbf", **SMALL), seed=0)
     context, batch = _meta_batch(np.random.default_rng(1), 2, 4)

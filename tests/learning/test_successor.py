@@ -11,9 +11,9 @@ import numpy as np
 import pytest
 import torch
 
+from ari_twin.base.checkpoint import CheckpointError
 from ari_twin.learning.envs.racer import RacerTask
 from ari_twin.learning.experiments.racer_transfer import RacerTransferConfig, task_sequence
-from ari_twin.learning.rl.checkpoint import CheckpointError
 from ari_twin.learning.rl.networks import PerActionMLP
 from ari_twin.learning.rl.replay import ReplayBuffer
 from ari_twin.learning.rl.successor import SFQLAgent, SFRQLAgent, TransferConfig, bin_encoding, make_agent

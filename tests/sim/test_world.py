@@ -109,6 +109,8 @@ def test_ground_truth_boxes_contain_their_masks_and_landmarks_lie_on_the_avatar(
             owners = mask_owner[np.clip(px[:, 1], 0, camera.height - 1), np.clip(px[:, 0], 0, camera.width - 1)]
             assert np.mean(owners == truth.track_id - 1) > 0.6  # visible landmarks sit on their own avatar
         assert truths[0].speaking and not truths[1].speaking
+        planar = np.linalg.norm(np.array([[4.0, 5.0], [5.5, 4.4], [3.5, 6.3]]) - [2.0, 5.0], axis=1)
+        assert np.all(np.abs([t.distance_m for t in truths] - planar) < 0.5)  # the neck, from cameras 1-1.5 m high
         camera.close()
 
 

@@ -18,6 +18,7 @@ import pytest
 from gymnasium.utils.env_checker import check_env
 
 import ari_twin.learning.envs  # noqa: F401  (registers the ids)
+from ari_twin.base.checkpoint import CheckpointError
 from ari_twin.learning.navigation.bench import BenchSetting, bench
 from ari_twin.learning.navigation.crowd_env import (
     AriCrowdNavEnv,
@@ -29,7 +30,6 @@ from ari_twin.learning.navigation.crowd_rewards import COLLISION_REWARD, SUCCESS
 from ari_twin.learning.navigation.episode import NavEpisode
 from ari_twin.learning.navigation.robots import AriBase, HolonomicRobot
 from ari_twin.learning.navigation.scenarios import Scenario
-from ari_twin.learning.rl.checkpoint import CheckpointError
 from ari_twin.learning.rl.sac import SAC, SACConfig
 from ari_twin.sim.people.pedestrians import Pedestrians
 

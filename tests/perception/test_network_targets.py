@@ -1,0 +1,148 @@
+"""The network's maps, CenterNet targets, FairMOT's losses and decoding: shapes, known values, round trips."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import torch
+
+from ari_twin.base.errors import ConfigError
+from ari_twin.perception.decode import decode
+from ari_twin.perception.losses import FairMOTLoss, focal_loss
+from ari_twin.perception.network import LANDMARKS, PRESETS, FairMOTNet, NetworkConfig
+from ari_twin.perception.targets import build_targets, draw_gaussian, gaussian_radius
+
+
+@pytest.mark.parametrize("preset", ["light", "resnet18", "resnet34"])
+def test_every_preset_maps_an_image_to_stride_4_heads(preset):
+    net = FairMOTNet(PRESETS[preset]).eval()
+    with torch.no_grad():
+        out = net(torch.rand(1, 3, 64, 96))
+    channels = {
+        "heatmap": 1,
+        "box": 4,
+        "offset": 2,
+        "embedding": 128,
+        "landmarks": 18,
+        "landmark_offset": 2,
+        "joints": 36,
+    }
+    assert {k: tuple(v.shape) for k, v in out.items()} == {k: (1, c, 16, 24) for k, c in channels.items()}
+    assert torch.sigmoid(out["heatmap"]).mean() < 0.2  # the heatmap prior starts near 0.1
+
+
+def test_bad_images_and_configs_are_refused():
+    with pytest.raises(ConfigError, match="multiples of 32"):
+        FairMOTNet()(torch.rand(1, 3, 50, 96))
+    with pytest.raises(ConfigError, match="widths and blocks must be 4 positive"):
+        FairMOTNet(NetworkConfig(blocks=(1, 0, 1, 1)))
+
+
+def test_gaussian_radius_and_painting_known_values():
+    assert gaussian_radius(10, 10) == pytest.approx((-28 + np.sqrt(28**2 + 4 * 2.8 * 30)) / 2)
+    heat = np.zeros((5, 6), np.float32)
+    draw_gaussian(heat, (0, 2), 1)  # at the left border: clipped
+    assert heat[2, 0] == 1.0 and heat[2, 1] == pytest.approx(np.exp(-1 / (2 * 0.5**2))) and heat[:, 3:].sum() == 0
+    before = heat.copy()
+    draw_gaussian(heat, (5, 4), 2)
+    assert np.all(heat >= before) and heat[4, 5] == 1.0
+
+
+def _person(x0: float, y0: float, x1: float, y1: float) -> np.ndarray:
+    """A person's landmarks on a 3 x 6 grid inside its box (each in a cell of its own)."""
+    marks = np.zeros((LANDMARKS, 3), np.float32)
+    j = np.arange(LANDMARKS)
+    marks[:, 0] = x0 + 3 + (j % 3) * (x1 - x0 - 6) / 2
+    marks[:, 1] = y0 + 3 + (j // 3) * (y1 - y0 - 6) / 5
+    marks[:, 2] = 2
+    marks[5, 2] = 0  # one landmark out of view
+    return marks
+
+
+def test_targets_encode_a_person_at_its_centre_cell_and_ignore_the_hidden_one():
+    boxes = np.array([[8, 8, 40, 72], [60, 10, 90, 60], [-30, 0, -2, 40]], np.float32)
+    marks = np.stack([_person(*b) for b in boxes])
+    t = build_targets((64, 96), boxes, np.array([3, 4, 5]), marks, np.array([False, True, False]))
+    assert t.mask.tolist()[:3] == [1, 0, 0] and t.identity[0] == 3
+    assert t.heatmap[0, 10, 6] == 1.0 and t.heatmap.max() == 1.0 and (t.heatmap == 1).sum() == 1
+    assert t.index[0] == 10 * 24 + 6
+    np.testing.assert_allclose(t.box[0], [4, 8, 4, 8])
+    np.testing.assert_allclose(t.offset[0], [0, 0])
+    assert t.ignore[0, 5, 17] == 1 and t.ignore[0, 10, 6] == 0  # the hidden person's region, not the counted one
+    np.testing.assert_allclose(t.joints[0, :2], marks[0, 0, :2] / 4 - [6, 10])
+    assert t.joints_mask[0].reshape(18, 2)[:, 0].tolist() == [1.0] * 5 + [0.0] + [1.0] * 12
+    assert t.landmark_heatmap[0].max() == 1.0 and t.landmark_heatmap[5].max() == 0.0
+
+
+def test_focal_loss_is_small_for_a_right_map_and_ignores_masked_negatives():
+    target = torch.zeros(1, 1, 8, 8)
+    target[0, 0, 3, 4] = 1.0
+    right = torch.where(target == 1, torch.tensor(9.0), torch.tensor(-9.0))
+    assert focal_loss(right, target) < 1e-3 < focal_loss(torch.zeros_like(target), target)
+    wrong = right.clone()
+    wrong[0, 0, 0, 0] = 9.0  # a false peak
+    ignore = torch.zeros_like(target)
+    ignore[0, 0, 0, 0] = 1.0
+    assert focal_loss(wrong, target) > 1.0 and focal_loss(wrong, target, ignore) < 1e-3
+
+
+def _perfect_outputs(t, shape: tuple[int, int]) -> dict[str, torch.Tensor]:
+    """Network maps that say exactly what the targets say."""
+    h, w = shape[0] // 4, shape[1] // 4
+    out = {
+        "heatmap": torch.full((1, 1, h, w), -9.0),
+        "box": torch.zeros(1, 4, h * w),
+        "offset": torch.zeros(1, 2, h * w),
+        "embedding": torch.zeros(1, 8, h * w),
+        "joints": torch.zeros(1, 36, h * w),
+        "landmarks": torch.full((1, LANDMARKS, h * w), -9.0),
+        "landmark_offset": torch.zeros(1, 2, h * w),
+    }
+    for k in np.flatnonzero(t.mask):
+        cell = t.index[k]
+        out["heatmap"].view(-1)[cell] = 9.0
+        out["box"][0, :, cell] = torch.from_numpy(t.box[k])
+        out["offset"][0, :, cell] = torch.from_numpy(t.offset[k])
+        out["embedding"][0, k, cell] = 1.0
+        out["joints"][0, :, cell] = torch.from_numpy(t.joints[k])
+        for j in range(LANDMARKS):
+            n = k * LANDMARKS + j
+            if t.landmark_mask[n]:
+                out["landmarks"][0, j, t.landmark_index[n]] = 9.0
+                out["landmark_offset"][0, :, t.landmark_index[n]] = torch.from_numpy(t.landmark_offset[n])
+    return {k: v.view(1, v.shape[1], h, w) for k, v in out.items()}
+
+
+def test_decoding_perfect_maps_gives_back_the_boxes_and_landmarks():
+    boxes = np.array([[8.5, 8.25, 40.0, 72.0], [50.0, 4.0, 90.0, 60.0]], np.float32)
+    marks = np.stack([_person(*b) for b in boxes])
+    t = build_targets((64, 96), boxes, np.array([0, 1]), marks, np.array([False, False]))
+    (found,) = decode(_perfect_outputs(t, (64, 96)))
+    order = np.argsort(found.boxes[:, 0])
+    np.testing.assert_allclose(found.boxes[order], boxes, atol=1e-4)
+    assert np.allclose(found.scores, torch.sigmoid(torch.tensor(9.0)).item())
+    visible = marks[..., 2] > 0
+    np.testing.assert_allclose(found.landmarks[order][visible], marks[..., :2][visible], atol=1e-4)
+    in_crop = visible & (marks[..., 1] < 64)  # the first person's feet are below the crop: regressed, score 0
+    assert (found.landmark_scores[order][in_crop] > 0.9).all() and (found.landmark_scores[order][~in_crop] == 0).all()
+    np.testing.assert_allclose(np.linalg.norm(found.embeddings, axis=1), 1.0, atol=1e-6)
+
+
+def test_the_loss_falls_with_training_on_one_crop():
+    torch.manual_seed(0)
+    boxes = np.array([[8, 8, 40, 60]], np.float32)
+    t = build_targets((64, 96), boxes, np.array([0]), _person(*boxes[0])[None], np.array([False]))
+    targets = {k: torch.from_numpy(v)[None] for k, v in t.as_dict().items()}
+    net = FairMOTNet(NetworkConfig(widths=(8, 8, 8, 8), blocks=(1, 1, 1, 1), fused=8, head=8, embedding=8))
+    loss_fn = FairMOTLoss(identities=3, embedding=8)
+    optimiser = torch.optim.Adam([*net.parameters(), *loss_fn.parameters()], lr=3e-3)
+    image = torch.rand(1, 3, 64, 96)
+    losses = []
+    for _ in range(30):
+        loss, parts = loss_fn(net(image), targets)
+        optimiser.zero_grad()
+        loss.backward()
+        optimiser.step()
+        losses.append(float(loss.detach()))
+    assert set(parts) == {"heatmap", "box", "offset", "joints", "landmarks", "landmark_offset", "identity"}
+    assert losses[-1] < 0.5 * losses[0]

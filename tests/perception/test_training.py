@@ -1,0 +1,120 @@
+"""Reading MOTChallenge sequences, augmented crops, and a resumable training run (on synthetic data)."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+import torch
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from ari_twin.base.checkpoint import CheckpointError
+from ari_twin.base.errors import ConfigError
+from ari_twin.perception.mot_data import (
+    FLIP_PERMUTATION,
+    TrainingCrops,
+    augment,
+    read_image,
+    read_sequence,
+    sequence_folders,
+)
+from ari_twin.perception.network import FairMOTNet, NetworkConfig
+from ari_twin.perception.train import TrainConfig, load_network, save_network, train
+from ari_twin.sim.people.avatar import LANDMARK_NAMES
+from tests.perception.synthetic_mot import write_dataset
+
+
+@pytest.fixture(scope="module")
+def synthetic(tmp_path_factory):
+    return write_dataset(tmp_path_factory.mktemp("mot"))
+
+
+def test_sequences_read_back_with_boxes_landmarks_and_dont_care_people(synthetic):
+    (folder,) = sequence_folders(synthetic, "val")
+    sequence = read_sequence(folder)
+    assert sequence.size == (192, 128) and sequence.fps == 10 and len(sequence.frames) == 3
+    frame = sequence.frames[1]
+    assert frame.track_ids.tolist() == [1, 2, 3] and frame.counted.tolist() == [True, True, False]
+    assert frame.landmarks.shape == (3, 18, 3) and (frame.landmarks[..., 2] == 2).all()
+    inside = (frame.landmarks[..., 0] >= frame.boxes[:, None, 0]) & (frame.landmarks[..., 0] <= frame.boxes[:, None, 2])
+    assert inside.all()
+    with pytest.raises(ConfigError, match="no head sequences in split 'val'"):
+        sequence_folders(synthetic, "val", camera="head")
+
+
+def test_the_flip_swaps_left_and_right_landmarks_only():
+    names = [LANDMARK_NAMES[j] for j in FLIP_PERMUTATION]
+    assert names[0] == "nose" and names[1] == "neck" and names[2] == "left_shoulder" and names[5] == "right_shoulder"
+    np.testing.assert_array_equal(FLIP_PERMUTATION[FLIP_PERMUTATION], np.arange(18))
+
+
+@settings(max_examples=20, deadline=None)
+@given(seed=st.integers(0, 10_000))
+def test_augmented_landmarks_stay_inside_their_boxes(synthetic, seed):
+    frame = read_sequence(sequence_folders(synthetic, "train")[0]).frames[0]
+    image, boxes, marks = augment(
+        read_image(frame.image), frame.boxes, frame.landmarks, (64, 96), frame.counted, np.random.default_rng(seed)
+    )
+    assert image.shape == (64, 96, 3) and image.dtype == np.uint8
+    assert (boxes[:, 2] > boxes[:, 0]).all() and (boxes[:, 3] > boxes[:, 1]).all()
+    tolerance = 1e-3
+    assert (marks[..., 0] >= boxes[:, None, 0] - tolerance).all() and (
+        marks[..., 0] <= boxes[:, None, 2] + tolerance
+    ).all()
+    assert (marks[..., 1] >= boxes[:, None, 1] - tolerance).all() and (
+        marks[..., 1] <= boxes[:, None, 3] + tolerance
+    ).all()
+
+
+def test_crops_number_identities_over_sequences(synthetic):
+    crops = TrainingCrops([read_sequence(f) for f in sequence_folders(synthetic, "train")], (64, 96))
+    assert crops.identities == 6 and len(crops) == 6
+    image, targets = crops[0]
+    assert image.shape == (3, 64, 96) and image.min() >= 0 and image.max() <= 1
+    assert targets["heatmap"].shape == (1, 16, 24)
+
+
+SMALL_RUN = dict(crop=(64, 96), batch=2, checkpoint_every=1, validate_every=2, threads=1, embedding=16)
+
+
+def test_a_run_checkpoints_resumes_and_refuses_another_configuration(synthetic, tmp_path):
+    out = tmp_path / "run"
+    config = TrainConfig(dataset=str(synthetic), steps=2, **SMALL_RUN)
+    first = train(config, out, progress=False)
+    assert [h["step"] for h in first["history"]] == [2] and (out / "best.pt").is_file()
+    longer = train(TrainConfig(dataset=str(synthetic), steps=3, **SMALL_RUN), out, progress=False)
+    assert [h["step"] for h in longer["history"]] == [2, 3]  # continued from step 2
+    assert json.loads((out / "config.json").read_text())["steps"] == 3
+    with pytest.raises(ConfigError, match="another configuration"):
+        train(TrainConfig(dataset=str(synthetic), steps=3, seed=1, **SMALL_RUN), out, progress=False)
+
+
+def test_a_saved_network_loads_with_the_same_outputs_to_float16_precision(tmp_path):
+    torch.manual_seed(0)
+    net = FairMOTNet(NetworkConfig(widths=(8, 8, 8, 8), blocks=(1, 1, 1, 1), fused=8, head=8, embedding=8)).eval()
+    path = save_network(tmp_path / "net.pt", net)
+    loaded = load_network(path)
+    image = torch.rand(1, 3, 64, 64)
+    with torch.no_grad():
+        a, b = net(image), loaded(image)
+    for name in a:
+        torch.testing.assert_close(a[name], b[name], atol=2e-2, rtol=2e-2)
+    path.write_bytes(path.read_bytes()[:-20])
+    with pytest.raises(CheckpointError):
+        load_network(path)
+
+
+@pytest.mark.parametrize(
+    ("change", "message"),
+    [
+        ({"network": "vgg"}, "unknown network 'vgg'"),
+        ({"crop": (60, 96)}, "multiples of 32"),
+        ({"batch": 0}, "batch must be >= 1"),
+        ({"device": "cuda:7"}, "not available here"),
+    ],
+)
+def test_bad_training_configs_are_refused(change, message, synthetic):
+    with pytest.raises(ConfigError, match=message):
+        TrainConfig(dataset=str(synthetic), **change).validate()
