@@ -12,6 +12,7 @@ BENCHMARKS = (
     "social_envs",
     "stacked_seeds",
     "nav_bench",
+    "perception",
 )
 
 for name in BENCHMARKS:

@@ -19,9 +19,10 @@ import numpy as np
 import torch
 
 from ari_twin.perception.dataset import DatasetRequest, generate_dataset
-from ari_twin.perception.decode import decode
+from ari_twin.perception.inference import Perceiver
 from ari_twin.perception.losses import FairMOTLoss
-from ari_twin.perception.network import PRESETS, FairMOTNet
+from ari_twin.perception.mot_data import read_image
+from ari_twin.perception.network import PRESETS, FairMOTNet, fused_for_inference
 from ari_twin.perception.targets import build_targets
 from ari_twin.perception.tracker import Tracker
 
@@ -35,11 +36,13 @@ def generation_rate(sequences: int, seconds: float, workers: int) -> float:
         return manifest["last_run"]["frames"] / (time.perf_counter() - start)
 
 
-def forward_ms(preset: str, threads: int, repeats: int = 10) -> float:
-    """Median milliseconds of one inference-mode forward pass at 800 x 448."""
+def forward_ms(preset: str, threads: int, fused: bool, repeats: int = 10) -> float:
+    """Median milliseconds of one inference-mode forward pass at 800 x 448 (fused: BatchNorm folded, channels-last)."""
     torch.set_num_threads(threads)
     net = FairMOTNet(PRESETS[preset]).eval()
     image = torch.rand(1, 3, 448, 800)
+    if fused:
+        net, image = fused_for_inference(net), image.contiguous(memory_format=torch.channels_last)
     times = []
     with torch.inference_mode():
         net(image)
@@ -72,18 +75,18 @@ def training_step_ms(preset: str, batch: int, crop: tuple[int, int], threads: in
     return 1e3 * statistics.median(times[1:])
 
 
-def decode_and_track_ms(frames: int = 50) -> float:
-    """Median milliseconds to decode an untrained network's maps and track them, per frame."""
-    net = FairMOTNet().eval()
-    with torch.inference_mode():
-        out = net(torch.rand(1, 3, 448, 800))
-    tracker = Tracker()
-    times = []
-    for _ in range(frames):
-        start = time.perf_counter()
-        tracker.update(decode(out, threshold=0.1)[0])
-        times.append(time.perf_counter() - start)
-    return 1e3 * statistics.median(times)
+def detect_and_track_rate(seconds: float = 6.0, threads: int = 2) -> float:
+    """Frames per second of the committed network + tracker on a rendered fisheye sequence (frames in memory)."""
+    torch.set_num_threads(threads)
+    with tempfile.TemporaryDirectory() as folder:
+        generate_dataset(DatasetRequest(sequences=2, seconds=seconds, seed=11, fps=10), Path(folder), progress=False)
+        frames = [read_image(p) for p in sorted(Path(folder).glob("*/ari-0001-*/img1/*.jpg"))]
+    perceiver, tracker = Perceiver.load(), Tracker()
+    perceiver.detect(frames[0])
+    start = time.perf_counter()
+    for frame in frames:
+        tracker.update(perceiver.detect(frame))
+    return len(frames) / (time.perf_counter() - start)
 
 
 def main() -> None:
@@ -96,10 +99,15 @@ def main() -> None:
         rate = generation_rate(args.sequences, args.seconds, workers)
         print(f"| dataset generation, fisheye, {workers} worker(s) | {rate:.1f} frames/s |")
     for threads in (1, 2):
-        print(f"| light network forward 800x448, {threads} thread(s) | {forward_ms('light', threads):.0f} ms |")
+        for fused in (False, True):
+            kind = "BatchNorm folded, channels-last" if fused else "as trained"
+            milliseconds = forward_ms("light", threads, fused)
+            print(f"| light network forward 800x448, {kind}, {threads} thread(s) | {milliseconds:.0f} ms |")
     step = training_step_ms("light", 8, (224, 384), 2)
     print(f"| light network training step, batch 8 of 224x384, 2 threads | {step:.0f} ms |")
-    print(f"| decode + track per frame | {decode_and_track_ms():.1f} ms |")
+    print(
+        f"| committed network + tracker, 800x448 fisheye frames, 2 threads | {detect_and_track_rate():.1f} frames/s |"
+    )
 
 
 if __name__ == "__main__":

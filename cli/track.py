@@ -11,6 +11,7 @@ import argparse
 import json
 from contextlib import ExitStack
 from pathlib import Path
+from typing import Any
 
 import imageio.v2 as imageio
 from tqdm import tqdm
@@ -39,9 +40,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )
 
 
-def _open(path: Path) -> tuple[imageio.core.Format.Reader, int, float]:
+def _open(path: Path) -> tuple[Any, int, float]:
     try:
-        reader = imageio.get_reader(path)
+        reader: Any = imageio.get_reader(path)  # the ffmpeg plugin's reader (count_frames is its own)
         count, fps = reader.count_frames(), float(reader.get_meta_data().get("fps", 30.0))
     except (OSError, RuntimeError, ValueError, IndexError) as err:
         first_line = (str(err).strip().splitlines() or [type(err).__name__])[0]

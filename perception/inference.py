@@ -15,7 +15,7 @@ import torch
 from ari_twin.base.errors import ConfigError
 from ari_twin.perception.decode import Detections, decode
 from ari_twin.perception.losses import gather
-from ari_twin.perception.network import STRIDE, FairMOTNet
+from ari_twin.perception.network import STRIDE, FairMOTNet, fused_for_inference
 from ari_twin.perception.train import load_network
 
 DEFAULT_WEIGHTS = Path(__file__).resolve().parent / "weights" / "fairmot_light.pt"
@@ -27,7 +27,7 @@ class Perceiver:
     def __init__(self, net: FairMOTNet, threshold: float = 0.4) -> None:
         if not 0 < threshold < 1:
             raise ConfigError(f"detection threshold must be in (0, 1), got {threshold}")
-        self.net = net.eval()
+        self.net = fused_for_inference(net)
         self.threshold = threshold
 
     @classmethod
@@ -44,7 +44,7 @@ class Perceiver:
         padded = np.zeros((-(-h // 32) * 32, -(-w // 32) * 32, 3), np.uint8)
         padded[:h, :w] = frame
         image = torch.from_numpy(padded).permute(2, 0, 1)[None].float() / 255.0
-        return self.net(image)
+        return self.net(image.contiguous(memory_format=torch.channels_last))
 
     def detect(self, frame: np.ndarray) -> Detections:
         """People in one frame, boxes clipped to it."""

@@ -75,7 +75,8 @@ def read_sequence(folder: Path) -> SequenceLabels:
     info = dict(line.split("=", 1) for line in (folder / "seqinfo.ini").read_text().splitlines() if "=" in line)
     try:
         size, frames = (int(info["imWidth"]), int(info["imHeight"])), int(info["seqLength"])
-        rows = np.loadtxt(folder / "gt" / "gt.txt", delimiter=",", ndmin=2).reshape(-1, 9)
+        gt = folder / "gt" / "gt.txt"
+        rows = np.loadtxt(gt, delimiter=",", ndmin=2).reshape(-1, 9) if gt.stat().st_size else np.zeros((0, 9))
         coco = json.loads((folder / "keypoints.json").read_text())
     except (KeyError, ValueError, OSError) as err:
         raise ConfigError(f"{folder}: not a readable sequence ({err})") from err

@@ -17,6 +17,7 @@ widths and depths). Inputs are RGB float in [0, 1], (B, 3, H, W) with H and W mu
 
 from __future__ import annotations
 
+import copy
 from dataclasses import dataclass
 
 import torch
@@ -160,3 +161,27 @@ class FairMOTNet(nn.Module):
             shared = self.trunks[trunk](fused)
             out.update({name: self.heads[name](shared) for name in outputs})
         return out
+
+
+def fused_for_inference(net: FairMOTNet) -> FairMOTNet:
+    """A copy of the network in eval mode with every BatchNorm folded into the convolution before it
+    (w' = w g / sqrt(v + e), b' = beta + (b - m) g / sqrt(v + e)) and channels-last weights: the same
+    outputs (to float rounding), fewer passes over memory on the CPU."""
+    fused = copy.deepcopy(net).eval()
+    for module in fused.modules():
+        if not isinstance(module, nn.Sequential):
+            continue
+        layers = list(module)
+        for k in range(len(layers) - 1):
+            conv, norm = layers[k], layers[k + 1]
+            if isinstance(conv, nn.Conv2d) and isinstance(norm, nn.BatchNorm2d):
+                mean, var = norm.running_mean, norm.running_var
+                assert mean is not None and var is not None  # eval-mode BatchNorm keeps running statistics
+                scale = norm.weight.detach() / torch.sqrt(var + norm.eps)
+                bias = conv.bias.detach() if conv.bias is not None else torch.zeros_like(mean)
+                folded = copy.deepcopy(conv)
+                folded.weight = nn.Parameter(conv.weight.detach() * scale.view(-1, 1, 1, 1))
+                folded.bias = nn.Parameter(norm.bias.detach() + (bias - mean) * scale)
+                module[k], module[k + 1] = folded, nn.Identity()
+                layers[k], layers[k + 1] = folded, module[k + 1]
+    return fused.to(memory_format=torch.channels_last)  # type: ignore[call-overload]

@@ -6,10 +6,11 @@ Run: `python -m ari_twin.learning.experiments.perception_table --dataset data/tw
   ground-truth boxes with our tracker (association upper bound);
 - COCO SSD-MobileNetV2 trained on real photographs, on the raw fisheye and on a 120-degree pinhole view
   undistorted from it, with the IoU-only tracker (it has no embeddings);
-- MoveNet Lightning against ours on the frames where exactly one person is in view (keypoint OKS AP).
+- MoveNet Lightning against ours on the frames with exactly one counted person (keypoint OKS AP).
 The references need the `perception-baselines` extra; without it their rows are left out and said so.
-Per-sequence HOTA, MOTA and IDF1 of ours are compared with each other row's, paired over sequences
-(mean difference, bootstrap 95 % CI, Wilcoxon signed-rank, Holm-corrected over the rows). Writes
+Per-sequence HOTA, MOTA and IDF1 of ours are compared with each other row's, paired over the sequences
+with someone to count (mean difference, bootstrap 95 % CI, paired t-test Holm-corrected over the rows, and
+Wilcoxon's signed-rank p). Writes
 metrics.json and table.md; frames per second are measured on this machine while nothing else runs.
 """
 
@@ -78,13 +79,8 @@ def detector_rows(runs: list[SequenceRun], name: str, detector) -> tuple[dict, d
 
 
 def single_person_frames(runs: list[SequenceRun]) -> list[tuple[int, int]]:
-    """(run, frame) indices of frames with exactly one person in view, and that one counted."""
-    return [
-        (i, j)
-        for i, run in enumerate(runs)
-        for j, frame in enumerate(run.truth)
-        if len(frame.track_ids) == 1 and frame.counted.all()
-    ]
+    """(run, frame) indices of frames with exactly one counted person (others, if any, "don't care")."""
+    return [(i, j) for i, run in enumerate(runs) for j, frame in enumerate(run.truth) if frame.counted.sum() == 1]
 
 
 def movenet_rows(runs: list[SequenceRun], detector) -> dict:
@@ -101,7 +97,9 @@ def movenet_rows(runs: list[SequenceRun], detector) -> dict:
 
 
 def paired_tests(runs: list[SequenceRun], rows_frames: dict[str, tuple[dict, TrackerConfig]]) -> dict:
-    """Ours minus each other row, per sequence, for each paired metric; Holm over rows per metric."""
+    """Ours minus each other row, per sequence with someone to count (MOTA and HOTA are undefined or
+    degenerate on a sequence without), for each paired metric; Holm over rows per metric."""
+    runs = [r for r in runs if any(f.counted.any() for f in r.truth)]
     ours = per_sequence(runs, {r.name: r.detections for r in runs}, TrackerConfig())
     tests: dict[str, dict] = {m: {} for m in PAIRED_METRICS}
     for name, (frames_of, config) in rows_frames.items():

@@ -42,5 +42,8 @@ def test_single_person_frames_need_one_counted_person(tmp_path):
     run = SequenceRun(sequence.name, 10.0, sequence.frames, [], [], 0.0)
     # one person, and that one is the "don't care" kind in the synthetic data (the last person is)
     assert perception_table.single_person_frames([run]) == []
+    two = read_sequence(sequence_folders(write_dataset(tmp_path / "two", frames=2, people=2), "test")[0])
+    counted_one = SequenceRun(two.name, 10.0, two.frames, [], [], 0.0)  # one counted, one don't-care
+    assert perception_table.single_person_frames([counted_one]) == [(0, 0), (0, 1)]
     with pytest.raises(SystemExit):
         perception_table.main(["--help"])

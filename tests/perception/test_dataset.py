@@ -4,6 +4,7 @@ sequences, the same files from one process or two."""
 from __future__ import annotations
 
 import configparser
+import importlib.util
 import json
 from pathlib import Path
 
@@ -101,3 +102,19 @@ def test_two_workers_write_the_same_ground_truth_as_one(tmp_path):
             assert (tmp_path / "one" / relative / name).read_bytes() == (
                 tmp_path / "two" / relative / name
             ).read_bytes()
+
+
+@pytest.mark.skipif(importlib.util.find_spec("ray") is None, reason="the cluster extra (ray) is not installed")
+def test_ray_tasks_write_the_same_ground_truth_as_one_process(tmp_path):
+    import ray
+
+    request = DatasetRequest(sequences=2, seconds=0.2, seed=3, fps=10)
+    one = generate_dataset(request, tmp_path / "one", progress=False)
+    try:
+        on_ray = generate_dataset(request, tmp_path / "ray", ray_address="local", progress=False)
+    finally:
+        ray.shutdown()
+    assert on_ray["sequences"] == one["sequences"] and on_ray["last_run"]["workers"] == "ray"
+    for record in one["sequences"]:
+        relative = Path(record["split"]) / record["name"] / "gt" / "gt.txt"
+        assert (tmp_path / "one" / relative).read_bytes() == (tmp_path / "ray" / relative).read_bytes()

@@ -9,7 +9,7 @@ import torch
 from ari_twin.base.errors import ConfigError
 from ari_twin.perception.decode import decode
 from ari_twin.perception.losses import FairMOTLoss, focal_loss
-from ari_twin.perception.network import LANDMARKS, PRESETS, FairMOTNet, NetworkConfig
+from ari_twin.perception.network import LANDMARKS, PRESETS, FairMOTNet, NetworkConfig, fused_for_inference
 from ari_twin.perception.targets import build_targets, draw_gaussian, gaussian_radius
 
 
@@ -146,3 +146,20 @@ def test_the_loss_falls_with_training_on_one_crop():
         losses.append(float(loss.detach()))
     assert set(parts) == {"heatmap", "box", "offset", "joints", "landmarks", "landmark_offset", "identity"}
     assert losses[-1] < 0.5 * losses[0]
+
+
+def test_folding_batch_norm_keeps_the_outputs():
+    torch.manual_seed(0)
+    net = FairMOTNet(NetworkConfig(widths=(8, 16, 16, 16), blocks=(1, 1, 1, 1), fused=8, head=8, embedding=8))
+    net.train()
+    with torch.no_grad():  # move the running statistics away from their initial values
+        for _ in range(3):
+            net(torch.rand(2, 3, 64, 96) * 2)
+    net.eval()
+    fused = fused_for_inference(net)
+    assert not any(isinstance(m, torch.nn.BatchNorm2d) for m in fused.modules())
+    image = torch.rand(1, 3, 64, 96)
+    with torch.no_grad():
+        a, b = net(image), fused(image.contiguous(memory_format=torch.channels_last))
+    for name in a:
+        torch.testing.assert_close(a[name], b[name], atol=1e-4, rtol=1e-4)

@@ -8,6 +8,7 @@ import numpy as np
 import torch
 
 from ari_twin.cli.main import main
+from ari_twin.perception.inference import DEFAULT_WEIGHTS, Perceiver
 from ari_twin.perception.mot_data import read_image, read_sequence, sequence_folders
 from ari_twin.perception.network import FairMOTNet, NetworkConfig
 from ari_twin.perception.train import save_network
@@ -44,3 +45,11 @@ def test_eval_perception_writes_its_report(tmp_path, capsys):
     assert main(["eval-perception", str(root), "--weights", str(weights), "--out", str(report)]) == 0
     assert json.loads(report.read_text())["frames"] == 3
     assert "ground-truth boxes + our tracker" in capsys.readouterr().out
+
+
+def test_the_committed_network_loads_and_finds_nobody_in_an_empty_room():
+    assert DEFAULT_WEIGHTS.stat().st_size < 4_000_000  # a few MB at most
+    perceiver = Perceiver.load()
+    wall = np.full((448, 800, 3), 200, np.uint8)
+    found = perceiver.detect(wall)
+    assert len(found) == 0 and found.embeddings.shape == (0, 128)
