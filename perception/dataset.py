@@ -272,9 +272,12 @@ def _connect_ray(address: str) -> ModuleType:
     try:
         import ray  # type: ignore[import-not-found]
     except ImportError as err:
-        raise ConfigError("--ray needs Ray: pip install 'ari-twin[cluster]'") from err
+        raise ConfigError(
+            f"--ray {address}: no Ray cluster reached (Ray is not installed: pip install 'ari-twin[cluster]')"
+        ) from err
     try:
         ray.init(address=address, ignore_reinit_error=True)
     except (ConnectionError, RuntimeError, ValueError) as err:
-        raise ConfigError(f"--ray {address}: no Ray cluster reached ({err})") from err
+        first_line = (str(err).strip().splitlines() or [type(err).__name__])[0]
+        raise ConfigError(f"--ray {address}: no Ray cluster reached ({first_line})") from err
     return ray
