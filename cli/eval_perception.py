@@ -7,11 +7,10 @@ visibility; rows: ours, ours with IoU-only association, ground-truth boxes with 
 from __future__ import annotations
 
 import argparse
-import json
 from pathlib import Path
 
 from ari_twin.base.argtypes import input_file, output_file
-from ari_twin.base.atomic import atomic_output
+from ari_twin.base.jsonio import write_json
 from ari_twin.perception.dataset_plan import SPLITS
 from ari_twin.perception.evaluate import evaluate_network
 
@@ -31,8 +30,7 @@ def run(args: argparse.Namespace) -> int:
     """Evaluate and print the tracking table."""
     report = evaluate_network(args.dataset, args.split, args.weights)
     if args.out is not None:
-        with atomic_output(args.out) as tmp:
-            tmp.write_text(json.dumps(report, indent=1))
+        write_json(args.out, report)
     print(f"{report['split']}: {report['sequences']} sequences, {report['frames']} frames")
     for name, row in report["tracking"].items():
         print(

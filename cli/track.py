@@ -8,7 +8,6 @@ appears whole when the run ends (temporary files, then renamed); an interrupted 
 from __future__ import annotations
 
 import argparse
-import json
 from contextlib import ExitStack
 from pathlib import Path
 from typing import Any
@@ -19,6 +18,7 @@ from tqdm import tqdm
 from ari_twin.base.argtypes import float_in, input_file, output_file
 from ari_twin.base.atomic import atomic_output
 from ari_twin.base.errors import ConfigError
+from ari_twin.base.jsonio import write_json
 from ari_twin.perception.inference import Perceiver
 from ari_twin.perception.tracker import TrackerConfig
 from ari_twin.perception.video_tracking import TrackedFrame, annotate, keypoint_records, mot_rows, track_frames
@@ -79,8 +79,7 @@ def run(args: argparse.Namespace) -> int:
         with atomic_output(args.out) as tmp:
             tmp.write_text("".join(row + "\n" for row in rows))
         if args.keypoints is not None:
-            with atomic_output(args.keypoints) as tmp:
-                tmp.write_text(json.dumps(records))
+            write_json(args.keypoints, records, indent=None)
     people = len({row.split(",")[1] for row in rows})
     print(f"wrote {args.out}: {len(rows)} boxes of {people} tracks over {count} frames")
     return 0

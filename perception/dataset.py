@@ -32,8 +32,8 @@ from types import ModuleType
 import numpy as np
 from tqdm import tqdm
 
-from ari_twin.base.atomic import atomic_output
 from ari_twin.base.errors import ConfigError
+from ari_twin.base.jsonio import write_json
 from ari_twin.controllers.ari import AriController
 from ari_twin.perception.dataset_plan import CAMERAS, SequencePlan, plan_sequence
 from ari_twin.perception.sensor_effects import apply_blur_and_noise, encode_jpeg
@@ -141,7 +141,7 @@ def _finish_sequence(
         f"name={recorder.camera_name}\nimDir={IMAGE_DIR}\nframeRate={request.fps:g}\nseqLength={request.frames}\n"
         f"imWidth={recorder.width}\nimHeight={recorder.height}\nimExt=.jpg\n"
     )
-    (folder / "sequence.json").write_text(json.dumps(sequence_record(plan, camera, request), indent=1))
+    write_json(folder / "sequence.json", sequence_record(plan, camera, request))
 
 
 def sequence_record(plan: SequencePlan, camera: str, request: DatasetRequest) -> dict:
@@ -156,18 +156,8 @@ def sequence_record(plan: SequencePlan, camera: str, request: DatasetRequest) ->
         "people": plan.world.num_people,
         "frames": request.frames,
         "fps": request.fps,
-        "plan": _jsonable(dataclasses.asdict(plan)),
+        "plan": dataclasses.asdict(plan),
     }
-
-
-def _jsonable(value: object) -> object:
-    if isinstance(value, dict):
-        return {k: _jsonable(v) for k, v in value.items()}
-    if isinstance(value, list | tuple):
-        return [_jsonable(v) for v in value]
-    if isinstance(value, np.generic):
-        return value.item()
-    return value
 
 
 def generate_dataset(
@@ -212,8 +202,7 @@ def generate_dataset(
             "workers": "ray" if ray_address else workers,
         },
     }
-    with atomic_output(out / "dataset.json") as tmp:
-        tmp.write_text(json.dumps(manifest, indent=1))
+    write_json(out / "dataset.json", manifest)
     return manifest
 
 
@@ -234,8 +223,7 @@ def _claim(out: Path, request: DatasetRequest) -> None:
         return
     if any(out.iterdir()):
         raise ConfigError(f"{out} holds other files and no settings.json; use a new or empty folder")
-    with atomic_output(path) as tmp:
-        tmp.write_text(json.dumps(settings, indent=1))
+    write_json(path, settings)
 
 
 def _read_record(out: Path, plan: SequencePlan, camera: str) -> dict:

@@ -19,7 +19,7 @@ from pathlib import Path
 import numpy as np
 from tqdm import tqdm
 
-from ari_twin.perception.decode import Detections, decode
+from ari_twin.perception.decode import Detections
 from ari_twin.perception.inference import Perceiver, embeddings_at
 from ari_twin.perception.metrics import FrameTracks, coco_ap, tracking_metrics
 from ari_twin.perception.mot_data import FrameLabels, read_image, read_sequence, sequence_folders
@@ -44,19 +44,15 @@ class SequenceRun:
 
 
 def run_network(perceiver: Perceiver, folder: Path) -> SequenceRun:
-    """The network over every frame of a sequence folder."""
+    """The network over every frame of a sequence folder (detections above the perceiver's threshold)."""
     sequence = read_sequence(folder)
     detections, embeddings = [], []
     seconds = 0.0
     for frame in sequence.frames:
         image = read_image(frame.image)
         start = time.perf_counter()
-        maps = perceiver.maps(image)
-        found = decode(maps, AP_THRESHOLD)[0]
+        found, maps = perceiver.detect_with_maps(image)
         seconds += time.perf_counter() - start
-        h, w = image.shape[:2]
-        found.boxes[:, [0, 2]] = found.boxes[:, [0, 2]].clip(0, w - 1)
-        found.boxes[:, [1, 3]] = found.boxes[:, [1, 3]].clip(0, h - 1)
         detections.append(found)
         embeddings.append(embeddings_at(maps, frame.boxes))
     return SequenceRun(sequence.name, sequence.fps, sequence.frames, detections, embeddings, seconds)

@@ -48,11 +48,16 @@ class Perceiver:
 
     def detect(self, frame: np.ndarray) -> Detections:
         """People in one frame, boxes clipped to it."""
-        detections = decode(self.maps(frame), self.threshold)[0]
+        return self.detect_with_maps(frame)[0]
+
+    def detect_with_maps(self, frame: np.ndarray) -> tuple[Detections, dict[str, torch.Tensor]]:
+        """People in one frame (boxes clipped to it) and the network's maps they were decoded from."""
+        maps = self.maps(frame)
+        detections = decode(maps, self.threshold)[0]
         h, w = frame.shape[:2]
         detections.boxes[:, [0, 2]] = detections.boxes[:, [0, 2]].clip(0, w - 1)
         detections.boxes[:, [1, 3]] = detections.boxes[:, [1, 3]].clip(0, h - 1)
-        return detections
+        return detections, maps
 
 
 def embeddings_at(maps: dict[str, torch.Tensor], boxes: np.ndarray) -> np.ndarray:

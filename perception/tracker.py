@@ -62,6 +62,7 @@ class Track:
     confirmed: bool = False
     lost: bool = False
     landmarks: np.ndarray = field(default_factory=lambda: np.zeros((0, 2)))
+    landmark_scores: np.ndarray = field(default_factory=lambda: np.zeros(0))
     detected_box: np.ndarray = field(default_factory=lambda: np.zeros(4))  # the last matched detection's box
 
     @property
@@ -175,6 +176,7 @@ class Tracker:
             track.embedding = blended / max(np.linalg.norm(blended), 1e-12)
             track.score, track.last_frame, track.lost = float(detections.scores[j]), self.frame, False
             track.landmarks, track.detected_box = detections.landmarks[j], detections.boxes[j]
+            track.landmark_scores = detections.landmark_scores[j]
 
     def _birth(self, detections: Detections, j: int) -> None:
         mean, covariance = kalman.initiate(kalman.box_to_measurement(detections.boxes[j]))
@@ -187,6 +189,7 @@ class Tracker:
             self.frame,
             confirmed=self.frame == 1,
             landmarks=detections.landmarks[j],
+            landmark_scores=detections.landmark_scores[j],
             detected_box=detections.boxes[j],
         )
         self._next_id += 1

@@ -20,9 +20,9 @@ import numpy as np
 import torch
 from tqdm import tqdm
 
-from ari_twin.base.atomic import atomic_output
 from ari_twin.base.checkpoint import CheckpointError, read_checkpoint, restore_modules, save_checkpoint
 from ari_twin.base.errors import ConfigError
+from ari_twin.base.jsonio import write_json
 from ari_twin.perception.losses import FairMOTLoss, detection_total
 from ari_twin.perception.mot_data import TrainingCrops, read_image, read_sequence, sequence_folders
 from ari_twin.perception.network import PRESETS, FairMOTNet, NetworkConfig
@@ -125,8 +125,7 @@ def _claim(out: Path, config: TrainConfig) -> None:
         if resumable != {k: v for k, v in settings.items() if k not in ("steps", "device", "threads")}:
             raise ConfigError(f"{out} holds a run with another configuration; use another folder")
     out.mkdir(parents=True, exist_ok=True)
-    with atomic_output(path) as tmp:
-        tmp.write_text(json.dumps(settings, indent=1))
+    write_json(path, settings)
 
 
 def _validation_batches(dataset: Path, frames: int) -> list[tuple[torch.Tensor, dict[str, torch.Tensor]]]:
@@ -170,7 +169,7 @@ def train(config: TrainConfig, out: Path, progress: bool = True) -> dict:
     from torch.utils.tensorboard import SummaryWriter
 
     writer = SummaryWriter(str(out / "tensorboard"))
-    wall_before = sum(h.get("wall_s", 0.0) for h in history[-1:])
+    wall_before = history[-1]["wall_s"] if history else 0.0  # the earlier sessions' training time
     bar = tqdm(total=config.steps, initial=step, unit="step", disable=not progress)
     try:
         while step < config.steps:
@@ -228,8 +227,7 @@ def train(config: TrainConfig, out: Path, progress: bool = True) -> dict:
         "frames": len(crops),
         "history": history,
     }
-    with atomic_output(out / "summary.json") as tmp:
-        tmp.write_text(json.dumps(summary, indent=1))
+    write_json(out / "summary.json", summary)
     return summary
 
 

@@ -28,7 +28,6 @@ class TrackedFrame:
     index: int
     image: np.ndarray
     tracks: list[Track]
-    landmark_scores: list[np.ndarray]
 
 
 def track_frames(
@@ -37,13 +36,7 @@ def track_frames(
     """Detect and track frame by frame (RGB uint8 frames)."""
     tracker = Tracker(config)
     for index, image in enumerate(frames, start=1):
-        detections = perceiver.detect(image)
-        tracks = tracker.update(detections)
-        scores = []
-        for track in tracks:
-            k = int(np.argmin(np.abs(detections.boxes - track.detected_box).sum(axis=1)))
-            scores.append(detections.landmark_scores[k])
-        yield TrackedFrame(index, image, tracks, scores)
+        yield TrackedFrame(index, image, tracker.update(perceiver.detect(image)))
 
 
 def mot_rows(frame: TrackedFrame) -> list[str]:
@@ -64,22 +57,22 @@ def keypoint_records(frame: TrackedFrame) -> list[dict]:
             "frame": frame.index,
             "track_id": track.track_id,
             "score": round(track.score, 4),
-            "keypoints": np.column_stack([track.landmarks, scores]).round(2).ravel().tolist(),
+            "keypoints": np.column_stack([track.landmarks, track.landmark_scores]).round(2).ravel().tolist(),
         }
-        for track, scores in zip(frame.tracks, frame.landmark_scores)
+        for track in frame.tracks
     ]
 
 
 def annotate(frame: TrackedFrame) -> np.ndarray:
     """A copy of the frame with each track's box, id and skeleton."""
     image = frame.image.copy()
-    for track, scores in zip(frame.tracks, frame.landmark_scores):
+    for track in frame.tracks:
         colour = track_colour(track.track_id)
         x0, y0, x1, y1 = (int(v) for v in track.detected_box)
         cv2.rectangle(image, (x0, y0), (x1, y1), colour, 2)
         label = f"{track.track_id} {track.score:.2f}"
         cv2.putText(image, label, (x0, max(12, y0 - 4)), cv2.FONT_HERSHEY_SIMPLEX, 0.45, colour, 1, cv2.LINE_AA)
-        shown = scores >= SHOWN_LANDMARK_SCORE
+        shown = track.landmark_scores >= SHOWN_LANDMARK_SCORE
         draw_skeleton(image, track.landmarks, shown, colour)
         for point in track.landmarks[shown]:
             cv2.circle(image, (int(point[0]), int(point[1])), 3, colour, -1, cv2.LINE_AA)
