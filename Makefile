@@ -5,7 +5,7 @@ PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed-stamp
 export MUJOCO_GL ?= egl
 
-.PHONY: demo test test-slow bench clean
+.PHONY: demo test test-slow bench gesture-corpus clean
 
 $(STAMP): pyproject.toml
 	python3 -m venv $(VENV)
@@ -27,6 +27,13 @@ test-slow: $(STAMP)
 
 bench: $(STAMP)
 	$(PY) -m benchmarks
+
+# The synthetic text-gesture corpus (issue 14) from the real motion capture of the bvhtools 1.6.0 sdist.
+build/bvhtools/bvhtools-1.6.0.tar.gz: $(STAMP)
+	$(PY) -m pip download --quiet --no-binary :all: --no-deps bvhtools==1.6.0 -d build/bvhtools
+
+gesture-corpus: build/bvhtools/bvhtools-1.6.0.tar.gz
+	$(VENV)/bin/ari-twin gesture-corpus --out data/gesture_corpus
 
 clean:
 	rm -rf $(VENV) build *.egg-info

@@ -13,6 +13,7 @@ BENCHMARKS = (
     "stacked_seeds",
     "nav_bench",
     "perception",
+    "gesture",
 )
 
 for name in BENCHMARKS:

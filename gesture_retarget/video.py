@@ -19,8 +19,9 @@ _LEFT, _RIGHT, _CENTRE = (200, 90, 30), (30, 90, 200), (60, 60, 60)  # RGB: left
 _VIEW_YAW_RAD = np.radians(20.0)  # the skeleton seen slightly from its left, like the camera sees ARI
 
 
-def draw_skeleton(directions: np.ndarray, width: int, height: int) -> np.ndarray:
-    """An (H, W, 3) uint8 picture of one pose frame (9, 3), seen from the front, the person's right on the left."""
+def draw_skeleton(directions: np.ndarray, width: int, height: int, label: str = "input") -> np.ndarray:
+    """An (H, W, 3) uint8 picture of one pose frame (9, 3), seen from the front, the person's right on the left,
+    with `label` in its corner."""
     positions = directions_to_positions(directions[None])[0]  # (10, 3), spine at the origin
     c, s = np.cos(_VIEW_YAW_RAD), np.sin(_VIEW_YAW_RAD)
     # Facing the person: image x is the person's left (-x), image y is down (+y); a small turn about y.
@@ -36,8 +37,29 @@ def draw_skeleton(directions: np.ndarray, width: int, height: int) -> np.ndarray
         cv2.line(image, p0, p1, colour, thickness, cv2.LINE_AA)
     for point in pixels:
         cv2.circle(image, tuple(int(v) for v in point), thickness + 2, (20, 20, 20), -1, cv2.LINE_AA)
-    cv2.putText(image, "input", (10, 28), cv2.FONT_HERSHEY_SIMPLEX, 0.8, (40, 40, 40), 2, cv2.LINE_AA)
+    cv2.putText(image, label, (10, 28), cv2.FONT_HERSHEY_SIMPLEX, 0.8, (40, 40, 40), 2, cv2.LINE_AA)
     return image
+
+
+def _subtitle(frame: np.ndarray, text: str) -> None:
+    """Draw `text` centred at the bottom of an RGB frame, white on a dark band."""
+    if not text:
+        return
+    height, width = frame.shape[:2]
+    scale = height / 600
+    (w, h), _ = cv2.getTextSize(text, cv2.FONT_HERSHEY_SIMPLEX, scale, 2)
+    top = height - int(2.2 * h)
+    frame[top:] = (0.35 * frame[top:]).astype(np.uint8)
+    cv2.putText(
+        frame,
+        text,
+        ((width - w) // 2, height - h // 2 - 4),
+        cv2.FONT_HERSHEY_SIMPLEX,
+        scale,
+        (255, 255, 255),
+        2,
+        cv2.LINE_AA,
+    )
 
 
 def render_retarget_video(
@@ -49,8 +71,11 @@ def render_retarget_video(
     height: int = 480,
     fps: float = 30.0,
     camera: str = "front",
+    captions: list[str] | None = None,
+    label: str = "input",
 ) -> tuple[Path, float]:
-    """Video of the skeleton and of ARI following the trajectory; returns (path, tracking RMS [rad])."""
+    """Video of the skeleton and of ARI following the trajectory, with `captions` (one per pose frame) as
+    subtitles if given; returns (path, tracking RMS [rad])."""
     sim = Simulation(load_model(SCENE_XML))
     controller = AriController(sim)
     follower = controller.follow(trajectory)
@@ -66,9 +91,11 @@ def render_retarget_video(
             if not follower.done:
                 errors.append(sim.index.arm_head.positions(sim.data)[columns] - follower.reference())
         pose_index = min(int(i / fps * poses.fps), len(poses.directions) - 1)
-        return np.hstack(
-            [draw_skeleton(poses.directions[pose_index], width, height), renderer.render(sim.data, camera)]
-        )
+        skeleton = draw_skeleton(poses.directions[pose_index], width, height, label)
+        frame = np.hstack([skeleton, renderer.render(sim.data, camera)])
+        if captions:
+            _subtitle(frame, captions[min(pose_index, len(captions) - 1)])
+        return frame
 
     try:
         path = write_video(out, frames, next_frame, fps, description=out.name)
