@@ -11,7 +11,6 @@ with the words as subtitles. Exit status 1 if the trajectory breaks a limit (it 
 from __future__ import annotations
 
 import argparse
-from pathlib import Path
 
 import numpy as np
 
@@ -60,7 +59,7 @@ def run(args: argparse.Namespace) -> int:
     )
     if args.video:
         path, rms = render_retarget_video(
-            poses, result.trajectory, Path(args.video), captions=captions(words, len(directions)), label="generated"
+            poses, result.trajectory, args.video, captions=captions(words, len(directions)), label="generated"
         )
         print(f"wrote {path}: ARI tracked the trajectory with RMS error {rms:.4f} rad")
     print(violations_table({str(args.out): violations}))

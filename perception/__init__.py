@@ -1,1 +1,1 @@
-"""Perception of people from ARI's cameras (detection, re-identification, tracking, landmarks): not built yet."""
+"""Perception of people from ARI's cameras: detection, re-identification, tracking, landmarks, datasets, evaluation."""

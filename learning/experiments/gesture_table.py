@@ -42,7 +42,7 @@ from ari_twin.learning.gesture.samples import SAMPLE_POSES, SEED_POSES, Talk, cu
 from ari_twin.learning.gesture.speakers import SpeakerStyle
 from ari_twin.learning.gesture.train_autoencoder import load_autoencoder
 from ari_twin.learning.gesture.train_gan import generate, load_generator
-from ari_twin.learning.gesture.training_data import corpus_settings, denormalise, load_split, mean_pose
+from ari_twin.learning.gesture.training_data import corpus_settings, denormalise, load_split
 
 BOOTSTRAP = 200
 GRAMMAR_DRAW = 7919  # the grammar baseline's seed offset: a draw the corpus never used
@@ -107,6 +107,11 @@ def grammar_directions(corpus: Path, talks: list[Talk], stride: int, library: Mo
     return samples.poses().reshape(-1, SAMPLE_POSES, 9, 3).astype(float)
 
 
+def _unit_rows(x: np.ndarray) -> np.ndarray:
+    """Each row of (N, D) scaled to unit length."""
+    return x / np.linalg.norm(x, axis=1, keepdims=True)
+
+
 def run(
     corpus: Path, autoencoder_path: Path, generators: dict[str, Path], library: MocapLibrary, out: Path
 ) -> list[dict]:
@@ -114,8 +119,9 @@ def run(
     torch.set_num_threads(2)
     started = time.perf_counter()
     autoencoder, _ = load_autoencoder(autoencoder_path)
-    mean = mean_pose(corpus)
-    train, test = load_split(corpus, "train", mean), load_split(corpus, "test", mean)
+    train = load_split(corpus, "train")
+    mean = train.mean
+    test = load_split(corpus, "test", mean)
     real = denormalise(test.poses, mean)
     real_features = autoencoder_features(autoencoder, real.reshape(len(real), SAMPLE_POSES, 27) - mean)
     rng = np.random.default_rng(0)
@@ -138,11 +144,10 @@ def run(
     rows.append(_row("mean pose", real, _with_seed(real, np.array(still)), real_features, autoencoder, mean))
     random_clip = denormalise(train.poses[rng.integers(0, len(train), len(test))], mean)
     rows.append(_row("random training clip", real, _with_seed(real, random_clip), real_features, autoencoder, mean))
-    pooled_train = train.features.pooled()[train.text_rows]
-    pooled_test = test.features.pooled()[test.text_rows]
-    unit = lambda x: x / np.linalg.norm(x, axis=1, keepdims=True)  # noqa: E731
+    pooled_train = _unit_rows(train.features.pooled()[train.text_rows])
+    pooled_test = _unit_rows(test.features.pooled()[test.text_rows])
     nearest = np.concatenate(
-        [np.argmax(unit(pooled_test[k : k + 512]) @ unit(pooled_train).T, axis=1) for k in range(0, len(test), 512)]
+        [np.argmax(pooled_test[k : k + 512] @ pooled_train.T, axis=1) for k in range(0, len(test), 512)]
     )
     rows.append(
         _row(

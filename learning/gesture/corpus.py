@@ -26,7 +26,7 @@ from ari_twin.learning.gesture.compose import Composer
 from ari_twin.learning.gesture.mocap_units import BVHTOOLS_RECORDINGS, MocapLibrary
 from ari_twin.learning.gesture.samples import SPLITS, Talk, cut_samples, save_talks
 from ari_twin.learning.gesture.sentences import SENTENCE_PAUSE_S, sentence_pool, time_words
-from ari_twin.learning.gesture.speakers import sample_speakers
+from ari_twin.learning.gesture.speakers import SpeakerStyle, sample_speakers
 
 D65_SAMPLES = {"train": 200_000, "val": 26_000, "test": 26_000}  # D6.5 § 5.2, Experimental procedure
 LEAD_IN_S, TAIL_S = 0.6, 0.8  # rest before the first word and after the last
@@ -60,7 +60,13 @@ class CorpusConfig:
 
 
 def make_talk(
-    composer: Composer, config: CorpusConfig, sentences: list[str], split: str, index: int, speaker: int, style
+    composer: Composer,
+    config: CorpusConfig,
+    sentences: list[str],
+    split: str,
+    index: int,
+    speaker: int,
+    style: SpeakerStyle,
 ) -> Talk:
     """Talk `index` of `split`: sentences drawn from the split's pool for `talk_seconds`, composed in `style`."""
     rng = np.random.default_rng(np.random.SeedSequence([config.seed, SPLITS.index(split), index]))

@@ -102,15 +102,10 @@ def _masked_mean(tokens: torch.Tensor, padding: torch.Tensor) -> torch.Tensor:
 
 
 class GestureGenerator(nn.Module):
-    """What both generators are: a style encoder, and poses from seed poses, text and style."""
+    """What both generators share: the speaker's style encoder. Called as
+    `generator(seed_poses (B, 4, 27), tokens (B, L, 384), padding (B, L), style (B, 16))` -> poses (B, 34, 27)."""
 
     style: StyleEncoder
-
-    def forward(
-        self, seed_poses: torch.Tensor, tokens: torch.Tensor, padding: torch.Tensor, style: torch.Tensor
-    ) -> torch.Tensor:
-        """Poses (B, 34, 27) from seed poses (B, 4, 27), tokens (B, L, 384), padding (B, L), style (B, 16)."""
-        raise NotImplementedError
 
 
 class GruGenerator(GestureGenerator):

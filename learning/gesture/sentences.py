@@ -150,21 +150,20 @@ def time_words(
     (letters + 3), scaled so that the mean is `seconds_per_word`; pauses after commas and sentences.
     `rng` stretches each word by 0.85-1.15 and draws the pauses; None gives no stretch and the shortest pauses."""
 
-    def draw(low: float, high: float, size: int | None = None) -> np.ndarray:
-        if rng is None:
-            return np.full(size or 1, 1.0) if size else np.array([low])
-        return np.asarray(rng.uniform(low, high, size or 1))
+    def pause(low: float, high: float) -> float:
+        return float(rng.uniform(low, high)) if rng is not None else low
 
     words: list[Word] = []
     now = start_s
     for sentence in sentences:
         tokens = sentence.split()
         weights = np.array([len(re.sub(r"\W", "", t)) + 3.0 for t in tokens])
-        durations = seconds_per_word * weights / 7.5 * draw(0.85, 1.15, len(tokens))
+        stretch = rng.uniform(0.85, 1.15, len(tokens)) if rng is not None else np.ones(len(tokens))
+        durations = seconds_per_word * weights / 7.5 * stretch
         for token, duration in zip(tokens, durations, strict=True):
             words.append(Word(re.sub(r"[^\w'-]", "", token) or token, now, now + float(duration)))
             now += float(duration)
             if token.endswith(","):
-                now += float(draw(*COMMA_PAUSE_S)[0])
-        now += float(draw(*SENTENCE_PAUSE_S)[0])
+                now += pause(*COMMA_PAUSE_S)
+        now += pause(*SENTENCE_PAUSE_S)
     return tuple(words)

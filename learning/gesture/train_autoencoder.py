@@ -16,7 +16,7 @@ import torch
 
 from ari_twin.base.checkpoint import CheckpointError, read_checkpoint, restore_modules, save_checkpoint
 from ari_twin.learning.gesture.metrics import FEATURE_DIM, PoseAutoencoder
-from ari_twin.learning.gesture.training_data import load_split, mean_pose
+from ari_twin.learning.gesture.training_data import load_split
 
 KIND = "gesture-autoencoder"
 
@@ -27,8 +27,9 @@ def train_autoencoder(
     """Train, write the checkpoint to `out`, return {"epochs", "val_error", "wall_s"}."""
     torch.manual_seed(seed)
     torch.set_num_threads(threads)
-    mean = mean_pose(corpus)
-    train, val = load_split(corpus, "train", mean), load_split(corpus, "val", mean)
+    train = load_split(corpus, "train")
+    mean = train.mean
+    val = load_split(corpus, "val", mean)
     model = PoseAutoencoder()
     optimiser = torch.optim.Adam(model.parameters(), lr=1e-3)
     rng = np.random.default_rng(seed)

@@ -42,7 +42,7 @@ from ari_twin.learning.gesture.networks import (
 )
 from ari_twin.learning.gesture.samples import SEED_POSES
 from ari_twin.learning.gesture.train_autoencoder import load_autoencoder
-from ari_twin.learning.gesture.training_data import GestureData, load_split, mean_pose
+from ari_twin.learning.gesture.training_data import GestureData, load_split
 
 KIND = "gesture-generator"
 EPS = 1e-8
@@ -237,10 +237,11 @@ def _claim(out: Path, config: GanConfig, corpus: Path) -> None:
 def train_gan(config: GanConfig, corpus: Path, autoencoder_path: Path, out: Path, progress: bool = True) -> dict:
     """Train (or continue) the run in `out`; returns the summary written to OUT/summary.json."""
     autoencoder, autoencoder_mean = load_autoencoder(autoencoder_path)
-    mean = mean_pose(corpus)
+    train = load_split(corpus, "train")
+    mean = train.mean
     if not np.allclose(mean, autoencoder_mean, atol=1e-6):
         raise ConfigError(f"{autoencoder_path} was trained on another corpus than {corpus}")
-    train, val = load_split(corpus, "train", mean), load_split(corpus, "val", mean)
+    val = load_split(corpus, "val", mean)
     speakers = int(max(train.speakers.max(), val.speakers.max())) + 1
     _claim(out, config, corpus)
     torch.set_num_threads(config.threads)

@@ -1,7 +1,8 @@
 """A corpus split ready for the networks: normalised pose windows, their text's token embeddings, speakers.
 
 Poses are normalised as Yoon et al. 2020 do: each sample's 27 numbers minus the training split's mean
-pose (`mean_pose`, stored in every checkpoint; `denormalise` adds it back and renormalises each bone).
+pose (the training split's `GestureData.mean`, stored in every checkpoint; `denormalise` adds it back and
+renormalises each bone).
 Token embeddings are computed once per split and kept beside the corpus as `<split>_text.npz`.
 """
 
@@ -27,13 +28,15 @@ from ari_twin.learning.gesture.text_encoder import (
 
 @dataclass(frozen=True)
 class GestureData:
-    """`poses` (N, 34, 27) float32 normalised, `text_rows` (N,) into `features`, `speakers` (N,), `samples`."""
+    """`poses` (N, 34, 27) float32 normalised by `mean` (27,), `text_rows` (N,) into `features`, `speakers`
+    (N,), `samples`."""
 
     poses: np.ndarray
     text_rows: np.ndarray
     speakers: np.ndarray
     features: TextFeatures
     samples: Samples
+    mean: np.ndarray
 
     def __len__(self) -> int:
         return len(self.poses)
@@ -47,20 +50,17 @@ def corpus_settings(corpus: Path) -> dict:
     return json.loads(path.read_text())
 
 
-def mean_pose(corpus: Path) -> np.ndarray:
-    """(27,) mean of every training frame's 27 numbers."""
-    samples = cut_samples(load_talks(corpus / "train.npz"), corpus_settings(corpus)["config"]["stride"])
-    return samples.directions.mean(axis=0).astype(np.float32)
-
-
 def denormalise(poses: np.ndarray, mean: np.ndarray) -> np.ndarray:
     """Unit directions (..., 9, 3) from normalised poses (..., 27): the mean added, each bone renormalised."""
     directions = (np.asarray(poses) + mean).reshape(*np.shape(poses)[:-1], 9, 3)
     return directions / np.maximum(np.linalg.norm(directions, axis=-1, keepdims=True), 1e-9)
 
 
-def load_split(corpus: Path, split: str, mean: np.ndarray, encoder: TextEncoder | None = None) -> GestureData:
-    """Split `split` of the corpus; token embeddings computed (and stored) on first use."""
+def load_split(
+    corpus: Path, split: str, mean: np.ndarray | None = None, encoder: TextEncoder | None = None
+) -> GestureData:
+    """Split `split` of the corpus, normalised by `mean` (27,) or, when None, by the split's own mean of every
+    frame (for the training split: the mean pose); token embeddings computed (and stored) on first use."""
     settings = corpus_settings(corpus)
     samples = cut_samples(load_talks(corpus / f"{split}.npz"), settings["config"]["stride"])
     cache = corpus / f"{split}_text.npz"
@@ -74,5 +74,6 @@ def load_split(corpus: Path, split: str, mean: np.ndarray, encoder: TextEncoder 
     if missing:
         raise ConfigError(f"{cache} lacks the text '{missing[0]}'; delete it to compute it again")
     rows = np.array([index[t] for t in samples.texts], np.int64)
+    mean = samples.directions.mean(axis=0).astype(np.float32) if mean is None else mean
     poses = samples.poses() - mean
-    return GestureData(poses.astype(np.float32), rows, samples.speakers, features, samples)
+    return GestureData(poses.astype(np.float32), rows, samples.speakers, features, samples, mean)

@@ -84,7 +84,7 @@ def test_the_grammar_gives_lexicon_words_their_gesture_and_spaces_strokes():
             or (p.lexeme is BEAT and p.arms in (arm, "both"))
         ]
         assert np.all(np.diff(apexes) >= MIN_STROKE_GAP_S - 1e-9)
-    none = plan_gestures(words[1:2] * 0 + (Word("table", 0, 0.3),), 0.0, 1.0, 0.0, np.random.default_rng(0))
+    none = plan_gestures((Word("table", 0, 0.3),), 0.0, 1.0, 0.0, np.random.default_rng(0))
     assert none == []
 
 

@@ -120,5 +120,5 @@ def test_missing_and_binary_files(tmp_path):
     with pytest.raises(MotionFileError, match="no such word-timing file"):
         read_words(tmp_path / "none.json")
     (tmp_path / "b.json").write_bytes(b"\xff\xfe\x00\xd8")
-    with pytest.raises(MotionFileError, match=r"not a text file|not JSON"):
+    with pytest.raises(MotionFileError, match="not a text file"):
         read_words(tmp_path / "b.json")
