@@ -14,6 +14,7 @@ BENCHMARKS = (
     "nav_bench",
     "perception",
     "gesture",
+    "gesture_performed",
 )
 
 for name in BENCHMARKS:

@@ -14,9 +14,14 @@ from ari_twin.models.ari_v1 import (
     JERK_LIMIT_RAD_S3,
     JOINT_LIMITS,
     SOFT_LIMIT_MARGIN_RAD,
+    TRAJECTORY_VELOCITY_FRACTION,
     WHEEL_VELOCITY_MAX_RAD_S,
     joint_family,
 )
+
+# Frames meant to be followed (trackable_bounds) keep this fraction of what a planned trajectory may do, so
+# that one that fell behind (its jerk limit makes it start late) can catch up (our choice).
+TRACKING_HEADROOM = 0.8
 
 
 @dataclass(frozen=True)
@@ -72,6 +77,29 @@ class JointLimits:
         lower, upper = self.position_bounds(soft)
         step = self.velocity * dt_s
         return np.maximum(lower, q_previous - step), np.minimum(upper, q_previous + step)
+
+    def trackable_bounds(
+        self, q_previous: np.ndarray, qd_previous: np.ndarray, dt_s: float
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """Where a frame (J,) [rad] dt_s after q_previous may be for a planned trajectory to keep up with
+        it, given the frames' velocity qd_previous [rad/s] there (a finite difference): inside the soft
+        limits, within TRACKING_HEADROOM of the planned velocity (the limit times
+        TRAJECTORY_VELOCITY_FRACTION), no faster toward a limit than can stop before it, and within
+        TRACKING_HEADROOM of the acceleration limit (a bound dropped for a joint where it leaves no room)."""
+        soft_lower, soft_upper = self.soft_bounds()
+        speed = TRACKING_HEADROOM * TRAJECTORY_VELOCITY_FRACTION * self.velocity
+        acceleration = TRACKING_HEADROOM * self.acceleration
+
+        def braking(room: np.ndarray) -> np.ndarray:  # fastest speed [rad/s] that can stop within room [rad]
+            return np.sqrt(2 * acceleration * np.maximum(room, 0.0))
+
+        lower = np.maximum(soft_lower, q_previous - np.minimum(speed, braking(q_previous - soft_lower)) * dt_s)
+        upper = np.minimum(soft_upper, q_previous + np.minimum(speed, braking(soft_upper - q_previous)) * dt_s)
+        coasting = q_previous + np.asarray(qd_previous, float) * dt_s
+        reach = acceleration * dt_s**2
+        accelerated_lower, accelerated_upper = np.maximum(lower, coasting - reach), np.minimum(upper, coasting + reach)
+        room = accelerated_lower <= accelerated_upper
+        return np.where(room, accelerated_lower, lower), np.where(room, accelerated_upper, upper)
 
     def excess(
         self, q: np.ndarray, qd: np.ndarray, qdd: np.ndarray | None = None, jerk: np.ndarray | None = None

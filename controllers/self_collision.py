@@ -18,6 +18,7 @@ from ari_twin.sim.robot import AriIndex
 
 SELF_COLLISION_BIT = 2  # ari.xml: contype 3 (limbs) meets conaffinity 2 (torso, head, limbs)
 CLEARANCE_M = 0.02  # configurations closer than this count as colliding (covers tracking error)
+_PARALLEL_M = 1e-9  # pairs this close have no normal to move along
 
 
 class SelfCollision:
@@ -41,6 +42,7 @@ class SelfCollision:
         self.clearance_m = clearance_m
         joint_ids = [model.joint(index.prefix + name).id for name in joint_names]
         self._qpos_adr = model.jnt_qposadr[joint_ids]
+        self._dof_adr = model.jnt_dofadr[joint_ids]
         self._couplings = _joint_couplings(model, joint_ids)
         robot_bodies = _subtree(model, index.root_body)
         robot_geoms = [g for g in range(model.ngeom) if model.geom_bodyid[g] in robot_bodies]
@@ -59,17 +61,47 @@ class SelfCollision:
         d.qpos[:] = self.live.qpos
         for row in np.atleast_2d(q):
             self.checked += 1
-            d.qpos[self._qpos_adr] = row
-            for follower, leader, (c0, c1, c2, c3, c4) in self._couplings:
-                x = float(d.qpos[leader])
-                d.qpos[follower] = c0 + x * (c1 + x * (c2 + x * (c3 + x * c4)))  # Horner: np.polyval is slow here
-            mujoco.mj_kinematics(m, d)
-            between = d.geom_xpos[self._pairs[:, 0]] - d.geom_xpos[self._pairs[:, 1]]  # (P, 3)
-            near = np.einsum("ij,ij->i", between, between) < self._reach_squared
-            for a, b in self._pairs[near]:
+            self._pose(row)
+            for a, b in self._near_pairs(self._reach_squared):
                 if mujoco.mj_geomDistance(m, d, a, b, self.clearance_m, None) < self.clearance_m:
                     return False
         return True
+
+    def clearances(self, q: np.ndarray, within_m: float) -> tuple[np.ndarray, np.ndarray]:
+        """The signed distances (P,) [m] of the pairs closer than within_m at configuration q (J,) [rad]
+        (negative: penetrating), and their gradients (P, J) [m/rad] with respect to the named joints (the
+        coupled fingers held where they are)."""
+        m, d = self.model, self.scratch
+        d.qpos[:] = self.live.qpos
+        self._pose(np.asarray(q, float))
+        mujoco.mj_comPos(m, d)  # for the Jacobians
+        reach_squared = (m.geom_rbound[self._pairs].sum(axis=1) + within_m) ** 2
+        fromto, jacobian_a, jacobian_b = np.zeros(6), np.zeros((3, m.nv)), np.zeros((3, m.nv))
+        distances, gradients = [], []
+        for a, b in self._near_pairs(reach_squared):
+            distance = mujoco.mj_geomDistance(m, d, a, b, within_m, fromto)
+            if distance >= within_m or abs(distance) < _PARALLEL_M:
+                continue
+            normal = (fromto[3:] - fromto[:3]) / distance  # from a toward b, for touching and penetrating pairs
+            mujoco.mj_jac(m, d, jacobian_a, None, fromto[:3], m.geom_bodyid[a])
+            mujoco.mj_jac(m, d, jacobian_b, None, fromto[3:], m.geom_bodyid[b])
+            distances.append(distance)
+            gradients.append(normal @ (jacobian_b - jacobian_a)[:, self._dof_adr])
+        return np.array(distances), np.array(gradients).reshape(-1, len(self._dof_adr))
+
+    def _pose(self, q: np.ndarray) -> None:
+        """Set the named joints (and the fingers coupled to them) in the scratch data; its kinematics."""
+        d = self.scratch
+        d.qpos[self._qpos_adr] = q
+        for follower, leader, (c0, c1, c2, c3, c4) in self._couplings:
+            x = float(d.qpos[leader])
+            d.qpos[follower] = c0 + x * (c1 + x * (c2 + x * (c3 + x * c4)))  # Horner: np.polyval is slow here
+        mujoco.mj_kinematics(self.model, d)
+
+    def _near_pairs(self, reach_squared: np.ndarray) -> np.ndarray:
+        """The pairs (N, 2) whose geom centres are within reach (P,) [m^2] of each other in the scratch data."""
+        between = self.scratch.geom_xpos[self._pairs[:, 0]] - self.scratch.geom_xpos[self._pairs[:, 1]]  # (P, 3)
+        return self._pairs[np.einsum("ij,ij->i", between, between) < reach_squared]
 
 
 def _subtree(model: mujoco.MjModel, root: int) -> set[int]:

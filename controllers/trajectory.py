@@ -62,14 +62,23 @@ class JointTrajectoryController:
 
     With `configuration_check` (e.g. controllers.self_collision.SelfCollision.clear) every plan, and
     every stop, is also sampled every PATH_CHECK_STEP_RAD of the largest joint's travel and must pass it
-    (a reference that fails it where it stands may only take paths that get out and stay out).
+    (a reference that fails it where it stands may only take paths that get out and stay out). With
+    check_stops=False (offline trajectories, where the next target always comes) only the plans' own paths
+    are held to the check; the stops after them to the position limits only.
     """
 
-    def __init__(self, limits: JointLimits, dt_s: float, configuration_check: ConfigurationCheck | None = None) -> None:
+    def __init__(
+        self,
+        limits: JointLimits,
+        dt_s: float,
+        configuration_check: ConfigurationCheck | None = None,
+        check_stops: bool = True,
+    ) -> None:
         n = len(limits.names)
         self.limits = limits
         self.dt_s = dt_s
         self.configuration_check = configuration_check
+        self.check_stops = check_stops  # False: the stops after plans are held to the limits only (offline use)
         self.soft_lower, self.soft_upper = limits.soft_bounds()
         self._otg = ruckig.Ruckig(n)  # plans only; the reference samples the adopted plan itself
         self._max_velocity = limits.velocity * TRAJECTORY_VELOCITY_FRACTION
@@ -229,7 +238,7 @@ class JointTrajectoryController:
         if velocity.any():  # it ends moving: the stop that follows must be safe too
             end = trajectory.at_time(trajectory.duration)
             stop = self._stop_trajectory(np.array(end[0]), np.array(end[1]), np.array(end[2]))
-            if stop is None or not self._safe(stop, self.limits.lower, self.limits.upper).all():
+            if stop is None or not self._safe(stop, self.limits.lower, self.limits.upper, self.check_stops).all():
                 return None
         return trajectory
 
@@ -287,12 +296,14 @@ class JointTrajectoryController:
             return np.zeros(len(self.names), dtype=bool)
         return self._safe(stop, lower, upper)
 
-    def _safe(self, trajectory: ruckig.Trajectory, lower: np.ndarray, upper: np.ndarray) -> np.ndarray:
+    def _safe(
+        self, trajectory: ruckig.Trajectory, lower: np.ndarray, upper: np.ndarray, checked: bool = True
+    ) -> np.ndarray:
         """Per joint (J,): the trajectory's reference stays inside [lower, upper]; all False if its path fails
-        the configuration check."""
+        the configuration check (when `checked`)."""
         positions, reach = self._tick_positions(trajectory)
         inside = self._inside(positions, lower + reach, upper - reach)
-        return inside if self._path_passes(positions) else np.zeros_like(inside)
+        return inside if not checked or self._path_passes(positions) else np.zeros_like(inside)
 
     def _tick_positions(self, trajectory: ruckig.Trajectory) -> tuple[np.ndarray, np.ndarray]:
         """The trajectory's positions (K, J) at every control tick from its start (k dt) and at its end (what

@@ -6,28 +6,39 @@ import numpy as np
 
 
 def solve_box_qp(
-    hessian: np.ndarray, gradient: np.ndarray, lower: np.ndarray, upper: np.ndarray, max_iterations: int = 50
+    hessian: np.ndarray,
+    gradient: np.ndarray,
+    lower: np.ndarray,
+    upper: np.ndarray,
+    max_iterations: int = 50,
+    guess: np.ndarray | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Minimise 1/2 x^T H x + g^T x subject to lower <= x <= upper.
 
     H (n, n) symmetric positive definite; g, lower, upper (n,), lower <= upper. Returns (x (n,),
     active (n,) bool: the bound that holds x). A primal active-set method: fix the variables that
-    leave their box, release those whose multiplier has the wrong sign, until neither happens.
+    leave their box, release those whose multiplier has the wrong sign, until neither happens. `guess`
+    (n,) bool, e.g. the active set of a similar problem, starts it: those variables at the bound their
+    gradient points to.
     """
     n = len(gradient)
     if np.any(lower > upper):
         raise ValueError("every lower bound must be <= its upper bound")
     x = np.clip(np.zeros(n), lower, upper)
     active = (x == lower) | (x == upper)
+    if guess is not None:
+        active |= guess
+        x[guess] = np.where(gradient[guess] > 0, lower[guess], upper[guess])
     active &= lower < upper  # a variable with lower == upper is simply fixed
     fixed = lower == upper
     active |= fixed
     for _ in range(max_iterations):
-        free = ~active
-        if free.any():
-            rhs = -(gradient[free] + hessian[np.ix_(free, active)] @ x[active])
-            x[free] = np.linalg.solve(hessian[np.ix_(free, free)], rhs)
-        outside = free & ((x < lower) | (x > upper))
+        free = np.flatnonzero(~active)
+        if len(free):
+            held = np.flatnonzero(active)
+            rhs = -(gradient[free] + hessian[free[:, None], held] @ x[held])
+            x[free] = np.linalg.solve(hessian[free[:, None], free], rhs)
+        outside = ~active & ((x < lower) | (x > upper))
         if outside.any():
             x[outside] = np.clip(x[outside], lower[outside], upper[outside])
             active |= outside

@@ -9,7 +9,7 @@ from hypothesis import strategies as st
 
 from ari_twin.base.errors import ConfigError
 from ari_twin.controllers.actuators import AriActuators
-from ari_twin.controllers.limits import JointLimits, LimitGuard, safe_wheel_velocities
+from ari_twin.controllers.limits import TRACKING_HEADROOM, JointLimits, LimitGuard, safe_wheel_velocities
 from ari_twin.models import ari_v1
 from ari_twin.sim.robot import load_model
 from ari_twin.sim.simulation import Simulation
@@ -94,3 +94,44 @@ def test_unknown_joint_is_named():
 
 def ari_v1_home() -> np.ndarray:
     return np.array([ari_v1.HOME_POSITIONS_RAD[n] for n in ari_v1.POSITION_JOINTS])
+
+
+def test_trackable_bounds_from_rest_allow_one_frame_of_full_acceleration():
+    limits = JointLimits.for_joints(ari_v1.ARM_LEFT_JOINTS)
+    q = (limits.lower + limits.upper) / 2
+    lower, upper = limits.trackable_bounds(q, np.zeros_like(q), 1 / 15)
+    np.testing.assert_allclose(upper, q + TRACKING_HEADROOM * limits.acceleration / 15**2)
+    np.testing.assert_allclose(lower, q - TRACKING_HEADROOM * limits.acceleration / 15**2)
+
+
+def test_trackable_bounds_keep_a_moving_joint_within_acceleration_and_velocity():
+    limits = JointLimits.for_joints(ari_v1.ARM_LEFT_JOINTS)
+    q, dt = (limits.lower + limits.upper) / 2, 1 / 15
+    planned = TRACKING_HEADROOM * ari_v1.TRAJECTORY_VELOCITY_FRACTION * limits.velocity
+    lower, upper = limits.trackable_bounds(q, planned, dt)  # at the fastest it may go: it may only slow down
+    np.testing.assert_allclose(upper, q + planned * dt)
+    np.testing.assert_allclose(lower, q + planned * dt - TRACKING_HEADROOM * limits.acceleration * dt**2)
+
+
+def test_trackable_bounds_drop_the_acceleration_bound_at_a_limit():
+    limits = JointLimits.for_joints(ari_v1.ARM_LEFT_JOINTS)
+    _, soft_upper = limits.soft_bounds()
+    dt = 1 / 15
+    fast = TRACKING_HEADROOM * ari_v1.TRAJECTORY_VELOCITY_FRACTION * limits.velocity
+    lower, upper = limits.trackable_bounds(soft_upper, fast, dt)  # arriving at the limit at full speed
+    np.testing.assert_allclose(upper, soft_upper)
+    np.testing.assert_allclose(lower, soft_upper - fast * dt)
+
+
+@settings(max_examples=100, deadline=None)
+@given(st.lists(st.floats(0, 1), min_size=4, max_size=4), st.lists(st.floats(-1, 1), min_size=4, max_size=4))
+def test_trackable_bounds_are_never_empty_and_stay_inside(where, speed):
+    limits = JointLimits.for_joints(ari_v1.ARM_LEFT_JOINTS)
+    soft_lower, soft_upper = limits.soft_bounds()
+    q = soft_lower + np.array(where) * (soft_upper - soft_lower)
+    qd = np.array(speed) * ari_v1.TRAJECTORY_VELOCITY_FRACTION * limits.velocity
+    lower, upper = limits.trackable_bounds(q, qd, 1 / 15)
+    assert np.all(lower <= upper)
+    assert np.all(lower >= soft_lower - 1e-12) and np.all(upper <= soft_upper + 1e-12)
+    assert np.all(upper - q <= ari_v1.TRAJECTORY_VELOCITY_FRACTION * limits.velocity / 15 + 1e-12)
+    assert np.all(q - lower <= ari_v1.TRAJECTORY_VELOCITY_FRACTION * limits.velocity / 15 + 1e-12)

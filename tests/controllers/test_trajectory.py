@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
+import pytest
 
 from ari_twin.controllers.head import HeadController
 from ari_twin.controllers.limits import JointLimits
@@ -96,3 +97,23 @@ def test_head_look_moves_the_simulated_head(sim):
         ari.step()
     head = [sim.index.arm_head.names.index(n) for n in ari_v1.HEAD_JOINTS]
     np.testing.assert_allclose(sim.index.arm_head.positions(sim.data)[head], target, atol=0.005)
+
+
+def test_stops_are_held_to_the_configuration_check_unless_told_not_to():
+    limits = JointLimits.for_joints(ari_v1.HEAD_JOINTS[:1])
+    below_half = lambda q: bool(np.all(np.atleast_2d(q)[:, 0] < 0.5))  # noqa: E731  (a wall at 0.5 rad)
+    arrival = {}
+    for check_stops in (True, False):
+        controller = JointTrajectoryController(limits, DT, below_half, check_stops=check_stops)
+        controller.reset(np.zeros(1))
+        controller.set_position_target(np.array([0.45]), np.array([1.0]), min_duration_s=0.5)
+        samples, q = _run(controller, 1.0)
+        arrived = next(k for k, s in enumerate(samples) if s.position[0] >= 0.45 - 1e-9)
+        assert np.all(q[: arrived + 1, 0] < 0.5)  # the plan's own path is clear either way
+        arrival[check_stops] = samples[arrived]
+        if check_stops:
+            assert np.all(q[:, 0] < 0.5)  # and so is all that follows
+    # at 0.45 rad and 1 rad/s a stop would cross the wall: with stops checked it arrives at rest instead;
+    # without (offline use, where the next target always comes), as asked
+    assert arrival[True].velocity[0] == pytest.approx(0.0, abs=1e-6)
+    assert arrival[False].velocity[0] == pytest.approx(1.0, abs=0.01)

@@ -17,8 +17,9 @@ def ik() -> RetargetIK:
     return RetargetIK(load_model())
 
 
-def smooth_random_joint_frames(ik: RetargetIK, rng: np.random.Generator, frames: int = 60) -> np.ndarray:
-    """A smooth random joint trajectory (T, 10) at 15 fps inside the soft limits, starting at home."""
+def smooth_random_joint_frames(ik: RetargetIK, rng: np.random.Generator, frames: int = 90) -> np.ndarray:
+    """A smooth random joint trajectory (T, 10) at 15 fps inside the soft limits, starting at home; over the
+    default 6 s it stays within ARI's planned velocities and accelerations (under 1 rad/s)."""
     home = np.array([HOME_POSITIONS_RAD[n] for n in RETARGET_JOINTS])
     span = ik.upper - ik.lower
     knots = rng.uniform(ik.lower + 0.15 * span, ik.upper - 0.15 * span, size=(4, len(home)))

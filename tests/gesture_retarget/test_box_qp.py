@@ -42,3 +42,17 @@ def test_fixed_variables_and_bad_bounds():
     np.testing.assert_allclose(x, [0.3, 1.0])
     with pytest.raises(ValueError, match="lower bound"):
         solve_box_qp(np.eye(1), np.zeros(1), np.ones(1), np.zeros(1))
+
+
+def test_a_guessed_active_set_gives_the_same_solution():
+    rng = np.random.default_rng(3)
+    for _ in range(50):
+        a = rng.normal(size=(6, 6))
+        h = a @ a.T + 0.1 * np.eye(6)
+        g = rng.normal(size=6)
+        lower, upper = -rng.uniform(0, 1, 6), rng.uniform(0, 1, 6)
+        x, active = solve_box_qp(h, g, lower, upper)
+        for guess in (active, ~active, rng.random(6) < 0.5):
+            x_guessed, active_guessed = solve_box_qp(h, g, lower, upper, guess=guess)
+            np.testing.assert_allclose(x_guessed, x, atol=1e-10)
+            np.testing.assert_array_equal(active_guessed, active)

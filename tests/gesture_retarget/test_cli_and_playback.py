@@ -46,10 +46,12 @@ def test_a_trajectory_begun_where_the_robot_is_starts_there_and_joins_the_gestur
     poses = _poses(ik, 30)
     plain = retarget(poses, sim.model, ik=ik).trajectory
     now = plain.q[len(plain.q) // 2]  # a configuration ARI can be in, away from the gesture's first frame
-    begun = retarget(poses, sim.model, ik=ik, begin_at=now).trajectory
+    result = retarget(poses, sim.model, ik=ik, begin_at=now)
+    begun = result.trajectory
     np.testing.assert_array_equal(begun.q[0], now)
     assert np.abs(plain.q[0] - now).max() > 0.05
-    np.testing.assert_allclose(begun.q[-1], plain.q[-1], atol=1e-3)  # both come to rest on the last frame
+    last_frame = np.concatenate([result.frames[-1], result.hands[-1]])
+    np.testing.assert_allclose(begun.q[-1], last_frame, atol=1e-3)  # it comes to rest on the last frame
     assert begun.duration_s >= 30 / 15 - 1e-9  # one more frame: 30 frame periods at least
     assert check_trajectory(begun) == []
     with pytest.raises(ConfigError, match="begin_at must be 12 finite joint positions"):

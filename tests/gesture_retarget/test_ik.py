@@ -2,19 +2,22 @@
 
 from __future__ import annotations
 
+import mujoco
 import numpy as np
+import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 
 from ari_twin.controllers.play_motion import load_motions
+from ari_twin.controllers.self_collision import SelfCollision
 from ari_twin.gesture_retarget.ari_skeleton import R_ARI_PERSON, RETARGET_JOINTS
-from ari_twin.gesture_retarget.ik import body_frame_directions
+from ari_twin.gesture_retarget.ik import MATCHED_BONES, IKSettings, RetargetIK, body_frame_directions
 from ari_twin.gesture_retarget.limit_check import motion_trajectory
 from ari_twin.gesture_retarget.pose_format import PoseSequence
-from ari_twin.gesture_retarget.retarget import retarget
+from ari_twin.gesture_retarget.retarget import home_configuration, retarget
 from ari_twin.models.ari_v1 import HOME_POSITIONS_RAD
-from ari_twin.sim.robot import load_model
+from ari_twin.sim.robot import AriIndex, load_model, reset_to_home
 from tests.gesture_retarget.conftest import smooth_random_joint_frames
 
 FPS = 15.0
@@ -42,6 +45,12 @@ def test_body_frame_undoes_a_turned_and_leaning_person(ik):
     np.testing.assert_allclose(
         body_frame_directions(directions @ turn.T), body_frame_directions(directions), atol=1e-12
     )
+
+
+def _home_data(model: mujoco.MjModel) -> mujoco.MjData:
+    data = mujoco.MjData(model)
+    reset_to_home(model, data, AriIndex.build(model))
+    return data
 
 
 def _round_trip(ik, joint_frames):
@@ -121,3 +130,41 @@ def test_axis_convention_forward_is_ari_x():
     np.testing.assert_allclose(np.array([0.0, 0.0, 1.0]) @ R_ARI_PERSON.T, [1.0, 0.0, 0.0])  # forward
     np.testing.assert_allclose(np.array([1.0, 0.0, 0.0]) @ R_ARI_PERSON.T, [0.0, -1.0, 0.0])  # right = -y
     np.testing.assert_allclose(np.array([0.0, 1.0, 0.0]) @ R_ARI_PERSON.T, [0.0, 0.0, -1.0])  # down = -z
+
+
+def _pressed_into_the_torso(ik) -> np.ndarray:
+    """ARI's home pose with the right upper arm swung in, the forearm into the torso (10,) [rad]."""
+    q = ik.skeleton.home.copy()
+    q[RETARGET_JOINTS.index("arm_right_2_joint")] = -0.3
+    return q
+
+
+def test_a_pose_into_the_torso_is_solved_clear_of_it(ik):
+    pressed = _pressed_into_the_torso(ik)
+    directions = ik.skeleton.bone_directions(pressed)
+    careless = RetargetIK(load_model(), IKSettings(clearance_weight=0.0))
+    for solver in (ik, careless):
+        q = solver.skeleton.home.copy()
+        for _ in range(30):
+            q = solver.solve(directions, q, 1 / FPS).q
+        distances, _ = solver.self_collision.clearances(np.concatenate([q, solver.hands_home]), 0.1)
+        if solver is ik:
+            assert distances.min() > ik.settings.clearance_m - 0.003
+        else:
+            assert distances.min() < 0.0  # without the term the IK follows the arm into the body
+
+
+def test_retargeted_trajectory_keeps_clear_of_the_body(ik):
+    pressed = _pressed_into_the_torso(ik)
+    weights = np.concatenate([np.linspace(0, 1, 20), np.ones(20), np.linspace(1, 0, 20)])
+    joint_frames = ik.skeleton.home + weights[:, None] * (pressed - ik.skeleton.home)
+    poses = PoseSequence(np.array([ik.skeleton.bone_directions(q) for q in joint_frames]), FPS)
+    model = load_model()
+    result = retarget(poses, model, ik=ik, begin_at=home_configuration())
+    check = SelfCollision(model, _home_data(model), AriIndex.build(model), result.trajectory.joint_names)
+    assert all(check.clear(q) for q in result.trajectory.q[::3])
+    assert result.clearance_m.min() == pytest.approx(ik.settings.clearance_m)
+    right_arm = [MATCHED_BONES.index(b) for b in (7, 8)]
+    held_off = result.residual_deg[:, right_arm]
+    assert np.median(held_off) > 5.0  # the arm swings in only as far as the clearance lets it
+    assert np.median(np.abs(result.performed_deg[:, right_arm] - held_off)) < 1.0  # and ARI performs that

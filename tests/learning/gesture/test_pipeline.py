@@ -159,7 +159,8 @@ def test_gesture_command_is_deterministic_and_within_the_limits(trained, tmp_pat
     poses = np.load(tmp_path / "a.npy")
     words = time_text(text)
     assert poses.shape == (4 + 30 * int(np.ceil(words[-1].end_s / 2.0)), 9, 3)
-    assert a.duration_s == pytest.approx((len(poses) - 1) / 15.0, abs=0.2)
+    spoken = (len(poses) - 1) / 15.0
+    assert spoken <= a.duration_s <= spoken + 0.5  # from home one frame before, and settling on the last frame
 
 
 @pytest.mark.parametrize(
