@@ -109,8 +109,8 @@ def retarget(
         frames.append(motion.advance(result.q))
         limited.append(result.limit_active)
     limits = JointLimits.for_joints(ik.limits.names + HAND_JOINTS, model)
-    frames_array, clearance, trajectory = _clear_smoothing(
-        ik, poses, q, np.array(frames), hands, begin_at, limits, ik.self_collision.clear
+    frames_array, limited_array, clearance, trajectory = _clear_smoothing(
+        ik, poses, q, (np.array(frames), np.array(limited)), hands, begin_at, limits, ik.self_collision.clear
     )
     first = trajectory.t[0] + (0.0 if begin_at is None else dt)  # where the first pose falls
     columns = [trajectory.joint_names.index(n) for n in ik.limits.names]
@@ -118,7 +118,7 @@ def retarget(
     residuals = [ik.bone_errors_deg(q, t) for q, t in zip(frames_array, targets)]
     performed = [ik.bone_errors_deg(trajectory.sample(first + k * dt)[0][columns], t) for k, t in enumerate(targets)]
     return RetargetResult(
-        frames_array, hands, np.array(residuals), np.array(limited), clearance, trajectory, np.array(performed)
+        frames_array, hands, np.array(residuals), limited_array, clearance, trajectory, np.array(performed)
     )
 
 
@@ -126,14 +126,14 @@ def _clear_smoothing(
     ik: RetargetIK,
     poses: PoseSequence,
     start: np.ndarray,
-    frames: np.ndarray,
+    solved: tuple[np.ndarray, np.ndarray],
     hands: np.ndarray,
     begin_at: np.ndarray | None,
     limits: JointLimits,
     clear: ConfigurationCheck,
-) -> tuple[np.ndarray, np.ndarray, JointTrajectory]:
-    """Smooth IK frames (T, 10), solved from `start` (10,), and hands (T, 2) into a trajectory whose every
-    sample passes `clear`.
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, JointTrajectory]:
+    """Smooth IK frames (T, 10), solved from `start` (10,) (`solved`: the frames and their limit flags (T,)),
+    and hands (T, 2) into a trajectory whose every sample passes `clear`.
 
     The frames keep `ik.settings.clearance_m` from ARI's body, but the smoothed path lags them and can come
     closer (and an arm moving fast toward the body cannot always brake in time). So: smooth limb by limb,
@@ -141,9 +141,9 @@ def _clear_smoothing(
     LEAD_FRAMES before to two after each, solve them again in order from the first raised one of each
     run, and smooth again, up to REPAIR_ROUNDS times. If some sample still fails, all joints are smoothed
     as one group planning with the check itself (every planned path clear; it lags where the frames
-    cannot be reached). Returns the frames, their clearances (T,) [m] and the trajectory.
+    cannot be reached). Returns the frames, their limit flags, their clearances (T,) [m] and the trajectory.
     """
-    frames = frames.copy()
+    frames, limited = solved[0].copy(), solved[1].copy()
     clearance = np.full(len(frames), ik.settings.clearance_m)
     offset = 0 if begin_at is None else 1  # joint frame of pose 0
     dt = 1.0 / poses.fps
@@ -156,7 +156,7 @@ def _clear_smoothing(
         trajectory = smooth_frames(joint_frames(), poses.fps, limits, groups=LIMBS)
         failing = _failing_samples(trajectory.q, clear)
         if not failing.any():
-            return frames, clearance, trajectory
+            return frames, limited, clearance, trajectory
         near = np.floor((trajectory.t[failing] - trajectory.t[0]) * poses.fps).astype(int) - offset
         raised = np.unique(np.clip(near[:, None] + np.arange(-LEAD_FRAMES, 3), 0, len(frames) - 1))
         clearance[raised] += REPAIR_STEP_M
@@ -166,9 +166,9 @@ def _clear_smoothing(
             before = np.vstack([start, start, frames[:first]])[-2:]
             motion = FrameMotion.following(ik.limits, poses.fps, before)
             for k in range(first, last + 1):
-                solved = ik.solve(poses.directions[k], motion.position, dt, hands[k], clearance[k], motion.bounds())
-                frames[k] = motion.advance(solved.q)
-    return frames, clearance, smooth_frames(joint_frames(), poses.fps, limits, configuration_check=clear)
+                result = ik.solve(poses.directions[k], motion.position, dt, hands[k], clearance[k], motion.bounds())
+                frames[k], limited[k] = motion.advance(result.q), result.limit_active
+    return frames, limited, clearance, smooth_frames(joint_frames(), poses.fps, limits, configuration_check=clear)
 
 
 def _failing_samples(q: np.ndarray, clear: ConfigurationCheck) -> np.ndarray:
