@@ -34,8 +34,7 @@ LIMBS = (  # smoothed each on its own
     ARM_RIGHT_JOINTS + HAND_JOINTS[1:],
     HEAD_JOINTS,
 )
-REPAIR_ROUNDS = 1  # times the frames around a too-close stretch of the smoothed path are raised (more: no better)
-REPAIR_STEP_M = 0.02  # how much their clearance is raised each time
+REPAIR_STEP_M = 0.02  # how much further out the frames around a too-close stretch of the path are solved again
 REJOIN_FRAMES = 3  # frames after a raised run solved again too, to rejoin the frames that follow
 LEAD_FRAMES = 6  # frames before a too-close sample raised too: an arm needs them to brake or swerve
 
@@ -136,12 +135,13 @@ def _clear_smoothing(
     and hands (T, 2) into a trajectory whose every sample passes `clear`.
 
     The frames keep `ik.settings.clearance_m` from ARI's body, but the smoothed path lags them and can come
-    closer (and an arm moving fast toward the body cannot always brake in time). So: smooth limb by limb,
-    find the samples that fail the check, raise by REPAIR_STEP_M the clearance of the frames from
-    LEAD_FRAMES before to two after each, solve them again in order from the first raised one of each
-    run, and smooth again, up to REPAIR_ROUNDS times. If some sample still fails, all joints are smoothed
-    as one group planning with the check itself (every planned path clear; it lags where the frames
-    cannot be reached). Returns the frames, their limit flags, their clearances (T,) [m] and the trajectory.
+    closer (and an arm moving fast toward the body cannot always brake in time). So: smooth limb by limb and
+    check the path; if some samples fail, raise by REPAIR_STEP_M the clearance of the frames from
+    LEAD_FRAMES before to two after each, solve them again in order from the first raised one of each run,
+    and smooth all joints as one group planning with the check itself (every planned path clear; it lags
+    where the frames cannot be reached). (Smoothing the raised frames limb by limb again, or raising them
+    again, did not make the path clear on 12 held-out utterances, and what ARI performed got no better.)
+    Returns the frames, their limit flags, their clearances (T,) [m] and the trajectory.
     """
     frames, limited = solved[0].copy(), solved[1].copy()
     clearance = np.full(len(frames), ik.settings.clearance_m)
@@ -152,22 +152,21 @@ def _clear_smoothing(
         stacked = np.hstack([frames, hands])
         return stacked if begin_at is None else np.vstack([begin_at, stacked])
 
-    for _ in range(REPAIR_ROUNDS):
-        trajectory = smooth_frames(joint_frames(), poses.fps, limits, groups=LIMBS)
-        failing = _failing_samples(trajectory.q, clear)
-        if not failing.any():
-            return frames, limited, clearance, trajectory
-        near = np.floor((trajectory.t[failing] - trajectory.t[0]) * poses.fps).astype(int) - offset
-        raised = np.unique(np.clip(near[:, None] + np.arange(-LEAD_FRAMES, 3), 0, len(frames) - 1))
-        clearance[raised] += REPAIR_STEP_M
-        starts = raised[np.diff(raised, prepend=-2) > 1]  # first frame of each run
-        ends = raised[np.diff(raised, append=len(frames) + 1) > 1] + REJOIN_FRAMES
-        for first, last in zip(starts, np.minimum(ends, len(frames) - 1)):
-            before = np.vstack([start, start, frames[:first]])[-2:]
-            motion = FrameMotion.following(ik.limits, poses.fps, before)
-            for k in range(first, last + 1):
-                result = ik.solve(poses.directions[k], motion.position, dt, hands[k], clearance[k], motion.bounds())
-                frames[k], limited[k] = motion.advance(result.q), result.limit_active
+    trajectory = smooth_frames(joint_frames(), poses.fps, limits, groups=LIMBS)
+    failing = _failing_samples(trajectory.q, clear)
+    if not failing.any():
+        return frames, limited, clearance, trajectory
+    near = np.floor((trajectory.t[failing] - trajectory.t[0]) * poses.fps).astype(int) - offset
+    raised = np.unique(np.clip(near[:, None] + np.arange(-LEAD_FRAMES, 3), 0, len(frames) - 1))
+    clearance[raised] += REPAIR_STEP_M
+    starts = raised[np.diff(raised, prepend=-2) > 1]  # first frame of each run
+    ends = raised[np.diff(raised, append=len(frames) + 1) > 1] + REJOIN_FRAMES
+    for first, last in zip(starts, np.minimum(ends, len(frames) - 1)):
+        before = np.vstack([start, start, frames[:first]])[-2:]
+        motion = FrameMotion.following(ik.limits, poses.fps, before)
+        for k in range(first, last + 1):
+            result = ik.solve(poses.directions[k], motion.position, dt, hands[k], clearance[k], motion.bounds())
+            frames[k], limited[k] = motion.advance(result.q), result.limit_active
     return frames, limited, clearance, smooth_frames(joint_frames(), poses.fps, limits, configuration_check=clear)
 
 
