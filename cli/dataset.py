@@ -10,15 +10,16 @@ from __future__ import annotations
 import argparse
 
 from ari_twin.base.argtypes import float_in, int_in, output_folder
+from ari_twin.base.errors import ConfigError
 from ari_twin.perception.dataset import DatasetRequest, generate_dataset
-from ari_twin.perception.dataset_plan import CAMERAS
+from ari_twin.perception.dataset_plan import CAMERAS, MAX_PEOPLE, check_people_range
 
 NAME = "dataset"
 HELP = "render a perception dataset (MOTChallenge + COCO keypoints) from randomised twin worlds"
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    """--out, --sequences, --seconds, --seed, --fps, --cameras, --workers, --ray, --quality."""
+    """--out, --sequences, --seconds, --seed, --fps, --cameras, --workers, --ray, --quality, --people."""
     parser.add_argument("--out", type=output_folder, required=True, help="dataset folder (new, or one to resume)")
     parser.add_argument("--sequences", type=int_in(1, 100_000), required=True, help="worlds to render (1..100000)")
     parser.add_argument("--seconds", type=float_in(0.1, 600.0), default=10.0, help="length of each, 0.1..600 s")
@@ -28,6 +29,21 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--workers", type=int_in(1, 256), default=1, help="worker processes (1..256)")
     parser.add_argument("--ray", default=None, metavar="ADDRESS", help="render on a Ray cluster ('auto' or host:port)")
     parser.add_argument("--quality", choices=("fast", "full"), default="fast")
+    parser.add_argument(
+        "--people", type=_people, default=(0, MAX_PEOPLE), metavar="LOW,HIGH", help=f"people per world (0,{MAX_PEOPLE})"
+    )
+
+
+def _people(text: str) -> tuple[int, int]:
+    try:
+        low, high = (int(v) for v in text.split(","))
+    except ValueError as err:
+        raise argparse.ArgumentTypeError(f"expected LOW,HIGH such as 1,1, got '{text}'") from err
+    try:
+        check_people_range((low, high))
+    except ConfigError as err:
+        raise argparse.ArgumentTypeError(str(err)) from err
+    return low, high
 
 
 def run(args: argparse.Namespace) -> int:
@@ -39,6 +55,7 @@ def run(args: argparse.Namespace) -> int:
         fps=args.fps,
         cameras=tuple(c.strip() for c in args.cameras.split(",") if c.strip()),
         quality=args.quality,
+        people=args.people,
     )
     manifest = generate_dataset(request, args.out, workers=args.workers, ray_address=args.ray)
     counts = {s: sum(r["split"] == s for r in manifest["sequences"]) for s in ("train", "val", "test")}

@@ -9,6 +9,9 @@ Scoring runs the fast fidelity; a video is one episode in the physics fidelity: 
 (the landmarks the environment sees drawn on it) beside the room's overview camera and the sound map, for
 navigation the torso fisheye beside the overview, with the reward components and return on every frame.
 People are integrated at 25 Hz on video (5 Hz in training and scoring) so that they move smoothly.
+With `perceived` (gaze only) the heatmaps come from the perception network on the rendered head camera
+(`learning.envs.perceived_view`), so scoring runs the physics fidelity too, and the video draws the
+landmarks the network found.
 """
 
 from __future__ import annotations
@@ -50,6 +53,15 @@ class PolicyRun:
     seed: int = 0
     exploration_steps: int = 200
     episode_steps: int | None = None  # None: the environment's (200)
+    perceived: bool = False  # gaze: heatmaps from the perception network (physics fidelity)
+
+    def observation_options(self) -> dict[str, Any]:
+        """The env options of `perceived`; ConfigError for an environment without it."""
+        if not self.perceived:
+            return {}
+        if self.env != "gaze":
+            raise ConfigError(f"--perceived is for --env gaze (its landmark heatmaps), not {self.env}")
+        return {"fidelity": "physics", "observation": "perceived"}
 
 
 def prepare(run: PolicyRun, **env_options: Any) -> tuple[TwinEnv, Policy, dict]:
@@ -63,7 +75,7 @@ def prepare(run: PolicyRun, **env_options: Any) -> tuple[TwinEnv, Policy, dict]:
     family = FAMILIES[name]
     task = parse_task_spec(run.task or f"{family.family}-seed:0", len(ari_env_class(run.env).components))
     options = {"episode_steps": run.episode_steps} if run.episode_steps else {}
-    env = family.make_env(task=task, **options, **env_options)
+    env = family.make_env(task=task, **{**options, **run.observation_options(), **env_options})
     described = {"family": name, "task": task.to_dict(), "policy": run.scripted or str(run.checkpoint)}
     if agent is None:
         return env, reference_policy(env, str(run.scripted), name), described
@@ -74,7 +86,7 @@ def prepare(run: PolicyRun, **env_options: Any) -> tuple[TwinEnv, Policy, dict]:
 
 def score(run: PolicyRun, episodes: int) -> dict:
     """{"episodes": [{"seed", "return", "reward_components", "metrics"}], "mean_return", ...} over `episodes`
-    evaluation worlds of the run's seed (fast fidelity)."""
+    evaluation worlds of the run's seed (fast fidelity; physics with `perceived`)."""
     env, policy, described = prepare(run)
     seeds = world_seeds("evaluation", episodes, base=run.seed)
     records = [run_episode(env, policy, s).to_dict() for s in tqdm(seeds, desc="episodes", file=sys.stderr)]

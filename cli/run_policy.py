@@ -1,5 +1,5 @@
 """`ari-twin run-policy [CHECKPOINT | --scripted NAME] --env gaze|social-nav [--task SPEC] [--episodes N --json |
---video OUT.mp4]`: a trained policy or a scripted reference drives ARI, scored over episodes or on video.
+--video OUT.mp4] [--perceived]`: a trained policy or a scripted reference drives ARI, scored over episodes or on video.
 
 The work (and torch) is imported only when the command runs, so the other commands start quickly.
 """
@@ -17,7 +17,7 @@ ENVS = ("gaze", "social-nav")
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    """CHECKPOINT or --scripted, --env, --family, --task, --seed, --episodes, --json, --video."""
+    """CHECKPOINT or --scripted, --env, --family, --task, --seed, --episodes, --json, --video, --perceived."""
     parser.add_argument(
         "checkpoint",
         nargs="?",
@@ -43,6 +43,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--episodes", type=int_in(1, 10_000), default=20, help="episodes scored (1..10000)")
     parser.add_argument("--json", action="store_true", help="print the scores as JSON only")
     parser.add_argument("--video", type=output_file(".mp4"), default=None, help="render one episode to this .mp4")
+    parser.add_argument(
+        "--perceived",
+        action="store_true",
+        help="gaze: landmark heatmaps from the perception network on the rendered head camera (physics fidelity)",
+    )
 
 
 def run(args: argparse.Namespace) -> int:
@@ -51,7 +56,13 @@ def run(args: argparse.Namespace) -> int:
 
     scripted = {"go-to-goal": "go-to-goal:1", "sweep": "sweep:1"}.get(args.scripted, args.scripted)
     run_spec = PolicyRun(
-        env=args.env, checkpoint=args.checkpoint, scripted=scripted, task=args.task, family=args.family, seed=args.seed
+        env=args.env,
+        checkpoint=args.checkpoint,
+        scripted=scripted,
+        task=args.task,
+        family=args.family,
+        seed=args.seed,
+        perceived=args.perceived,
     )
     if args.video is not None:
         path, summary = record_video(run_spec, args.video)

@@ -9,7 +9,8 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from ari_twin.base.argtypes import float_in, int_in, output_folder
+from ari_twin.base.argtypes import float_in, input_file, int_in, output_folder
+from ari_twin.perception.dataset_plan import CAMERAS
 from ari_twin.perception.network import PRESETS
 from ari_twin.perception.train import TrainConfig, train
 
@@ -26,10 +27,17 @@ def _crop(text: str) -> tuple[int, int]:
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    """--dataset, --out, --network, --steps, --batch, --crop, --lr, --seed, --threads, --device."""
+    """--dataset, --camera, --out, --network, --init, --steps, --batch, --crop, --lr, --seed, --threads, --device."""
     parser.add_argument("--dataset", type=Path, required=True, help="a folder made by `ari-twin dataset`")
+    parser.add_argument("--camera", choices=CAMERAS, default="fisheye", help="which camera's sequences")
     parser.add_argument("--out", type=output_folder, required=True, help="run folder (new, or one to resume)")
     parser.add_argument("--network", choices=tuple(PRESETS), default="light")
+    parser.add_argument(
+        "--init",
+        type=input_file(".pt"),
+        default=None,
+        help="start from this network (e.g. the committed one) to fine-tune",
+    )
     parser.add_argument("--embedding", type=int_in(8, 1024), default=128, help="re-ID embedding size (128; 512)")
     parser.add_argument("--steps", type=int_in(1, 10_000_000), default=5000)
     parser.add_argument("--batch", type=int_in(1, 1024), default=8)
@@ -44,7 +52,9 @@ def run(args: argparse.Namespace) -> int:
     """Train and print the validation history's last point."""
     config = TrainConfig(
         dataset=str(args.dataset),
+        camera=args.camera,
         network=args.network,
+        initial_weights=None if args.init is None else str(args.init),
         embedding=args.embedding,
         crop=args.crop,
         batch=args.batch,

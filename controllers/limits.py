@@ -61,6 +61,18 @@ class JointLimits:
             jerk=np.array([JERK_LIMIT_RAD_S3[f] for f in families]),
         )
 
+    def subset(self, columns: Sequence[int]) -> JointLimits:
+        """The limits of some of the joints, by their indices in `names`."""
+        picked = list(columns)
+        return JointLimits(
+            tuple(self.names[c] for c in picked),
+            self.lower[picked],
+            self.upper[picked],
+            self.velocity[picked],
+            self.acceleration[picked],
+            self.jerk[picked],
+        )
+
     def soft_bounds(self) -> tuple[np.ndarray, np.ndarray]:
         """Position bounds pulled in by each family's SOFT_LIMIT_MARGIN_RAD [rad], shapes (J,)."""
         margin = np.array([SOFT_LIMIT_MARGIN_RAD[joint_family(n)] for n in self.names])

@@ -95,7 +95,7 @@ def smooth_frames(
     parts = []
     for group in groups:
         columns = [limits.names.index(n) for n in group]
-        group_limits = _limits_of(limits, columns)
+        group_limits = limits.subset(columns)
         parts.append((columns, _smooth_group(frames[:, columns], fps, group_limits, round(ticks), configuration_check)))
     samples = max(len(q) for _, (q, _, _) in parts)
     q, qd, qdd = (np.zeros((samples, len(limits.names))) for _ in range(3))
@@ -126,15 +126,3 @@ def _smooth_group(
         qdd.append(sample.acceleration)
         k += 1
     return np.array(q), np.array(qd), np.array(qdd)
-
-
-def _limits_of(limits: JointLimits, columns: list[int]) -> JointLimits:
-    """The limits of some of the joints."""
-    return JointLimits(
-        tuple(limits.names[c] for c in columns),
-        limits.lower[columns],
-        limits.upper[columns],
-        limits.velocity[columns],
-        limits.acceleration[columns],
-        limits.jerk[columns],
-    )

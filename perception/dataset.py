@@ -35,7 +35,7 @@ from tqdm import tqdm
 from ari_twin.base.errors import ConfigError
 from ari_twin.base.jsonio import write_json
 from ari_twin.controllers.ari import AriController
-from ari_twin.perception.dataset_plan import CAMERAS, SequencePlan, plan_sequence
+from ari_twin.perception.dataset_plan import CAMERAS, MAX_PEOPLE, SequencePlan, check_people_range, plan_sequence
 from ari_twin.perception.sensor_effects import apply_blur_and_noise, encode_jpeg
 from ari_twin.sim.ground_truth import PeopleIndex, SequenceRecorder, people_truth
 from ari_twin.sim.world import World, ari_camera
@@ -46,7 +46,8 @@ IMAGE_PATTERN = IMAGE_DIR + "/{frame:06d}.jpg"
 
 @dataclass(frozen=True, kw_only=True)
 class DatasetRequest:
-    """A dataset to render: sequences (worlds), seconds each, dataset seed, frame rate [Hz], cameras."""
+    """A dataset to render: sequences (worlds), seconds each, dataset seed, frame rate [Hz], cameras, the range of
+    people per world (lowest, highest)."""
 
     sequences: int
     seconds: float
@@ -54,6 +55,7 @@ class DatasetRequest:
     fps: float = 15.0
     cameras: tuple[str, ...] = ("fisheye",)
     quality: str = "fast"
+    people: tuple[int, int] = (0, MAX_PEOPLE)
 
     def validate(self) -> None:
         """Raise ConfigError naming the bad value."""
@@ -66,6 +68,7 @@ class DatasetRequest:
             raise ConfigError(f"cameras must be distinct names from {', '.join(CAMERAS)}, got {list(self.cameras)}")
         if self.quality not in ("fast", "full"):
             raise ConfigError(f"quality must be fast or full, got '{self.quality}'")
+        check_people_range(self.people)
 
     @property
     def frames(self) -> int:
@@ -179,7 +182,7 @@ def generate_dataset(
     _claim(out, request)
     for leftover in out.glob(".ari-*"):  # staging folders of an interrupted run
         shutil.rmtree(leftover, ignore_errors=True)
-    plans = [plan_sequence(request.seed, k, request.seconds) for k in range(request.sequences)]
+    plans = [plan_sequence(request.seed, k, request.seconds, request.people) for k in range(request.sequences)]
     seeds = [p.world.seed for p in plans]
     if len(set(seeds)) != len(seeds):
         raise ConfigError(f"dataset seed {request.seed} draws the same world seed twice; choose another seed")
@@ -207,7 +210,10 @@ def generate_dataset(
 
 
 def _settings(request: DatasetRequest) -> dict:
-    return {**dataclasses.asdict(request), "cameras": list(request.cameras)}
+    settings = {**dataclasses.asdict(request), "cameras": list(request.cameras), "people": list(request.people)}
+    if request.people == (0, MAX_PEOPLE):
+        del settings["people"]  # the default: datasets made before the option existed resume as they were
+    return settings
 
 
 def _claim(out: Path, request: DatasetRequest) -> None:

@@ -4,7 +4,8 @@ Sequence k of a dataset with seed K plays scenario SCENARIOS[k % 3] in a world d
 SeedSequence([K, k]): room look (`sim.room_look`), furniture moved, turned or left out, 0..12 people
 (looks from the world's seed: clothing, skin, hair, height, build), their walking speeds, ARI's
 position, yaw (towards the room, within 1 rad) and head-pose schedule, and the camera's sensor
-effects. Splits go by scenario and seed: within each scenario the sequences cycle through SPLIT_CYCLE
+effects (the people's count can be narrowed, e.g. to exactly one for single-person pose). Splits go by
+scenario and seed: within each scenario the sequences cycle through SPLIT_CYCLE
 (7 train : 1 validation : 2 test), so every split holds every scenario and no world seed is shared
 between splits.
 """
@@ -68,10 +69,14 @@ def split_of(index: int) -> str:
     return SPLIT_CYCLE[(index // len(SCENARIOS)) % len(SPLIT_CYCLE)]
 
 
-def plan_sequence(dataset_seed: int, index: int, seconds: float) -> SequencePlan:
-    """Sequence `index` of the dataset with seed `dataset_seed`: its split and randomised world."""
+def plan_sequence(
+    dataset_seed: int, index: int, seconds: float, people: tuple[int, int] = (0, MAX_PEOPLE)
+) -> SequencePlan:
+    """Sequence `index` of the dataset with seed `dataset_seed`: its split and randomised world, with a number of
+    people drawn from `people` (lowest, highest; at most what the room holds)."""
     if index < 0 or seconds <= 0:
         raise ConfigError(f"sequence index must be >= 0 and seconds > 0, got {index} and {seconds}")
+    check_people_range(people)
     rng = np.random.default_rng(np.random.SeedSequence([dataset_seed, index]))
     scenario = SCENARIOS[index % len(SCENARIOS)]
     base = WorldConfig(scenario=scenario).resolved()  # type: ignore[arg-type]
@@ -91,8 +96,10 @@ def plan_sequence(dataset_seed: int, index: int, seconds: float) -> SequencePlan
         seed=int(rng.integers(2**32)),
         groups=int(rng.integers(0, 3)),
     )
-    capacity = min(MAX_PEOPLE, max_people(world.resolved()))
-    world = WorldConfig(**{**world.__dict__, "num_people": int(rng.integers(0, capacity + 1))})
+    capacity = min(people[1], max_people(world.resolved()))
+    if capacity < people[0]:
+        raise ConfigError(f"sequence {index}: its {scenario} room holds {capacity} people, fewer than {people[0]}")
+    world = WorldConfig(**{**world.__dict__, "num_people": int(rng.integers(people[0], capacity + 1))})
     return SequencePlan(
         index=index,
         split=split_of(index),
@@ -101,6 +108,12 @@ def plan_sequence(dataset_seed: int, index: int, seconds: float) -> SequencePlan
         effects=sample_sensor_effects(rng),
         effects_seed=int(rng.integers(2**32)),
     )
+
+
+def check_people_range(people: tuple[int, int]) -> None:
+    """ConfigError unless 0 <= lowest <= highest <= MAX_PEOPLE."""
+    if len(people) != 2 or not 0 <= people[0] <= people[1] <= MAX_PEOPLE:
+        raise ConfigError(f"people must be LOW,HIGH with 0 <= LOW <= HIGH <= {MAX_PEOPLE}, got {tuple(people)}")
 
 
 def _moved_furniture(

@@ -6,7 +6,10 @@ Rows (all on the same frames, people counted as in `metrics`):
 - "ground-truth boxes + our tracker": every person's true box with the network's embedding at its
   centre (the association upper bound of this tracker and embedding).
 Detection AP (boxes) and keypoint OKS AP are the network's, scored over all its detections above 0.05;
-recall and precision at the tracker's 0.4 are broken down by distance and by visibility.
+recall and precision at the tracker's 0.4 are broken down by distance and by visibility. "Landmarks seen"
+scores the landmarks as a yes/no per landmark at each of LANDMARK_SCORES (what the gaze loop's perceived
+heatmaps use, `learning.envs.perceived_view`): a landmark said seen is right when its person is visible there
+(COCO flag 2) and it lies within LANDMARK_NEAR_FRACTION of the box height of the true one.
 """
 
 from __future__ import annotations
@@ -17,6 +20,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
+from scipy.optimize import linear_sum_assignment
 from tqdm import tqdm
 
 from ari_twin.perception.decode import Detections
@@ -29,6 +33,8 @@ from ari_twin.sim.people.avatar import LANDMARK_NAMES
 AP_THRESHOLD = 0.05  # detections scored for AP
 DISTANCE_BINS_M = (0.0, 2.0, 4.0, 6.0, np.inf)
 VISIBILITY_BINS = (0.25, 0.5, 0.75, 1.01)
+LANDMARK_SCORES = (0.1, 0.2, 0.3, 0.4, 0.5)  # landmark score thresholds "landmarks seen" is scored at
+LANDMARK_NEAR_FRACTION = 0.1  # of the person's box height: how near a landmark said seen must be
 
 
 @dataclass
@@ -137,9 +143,43 @@ def breakdown(truth: list[FrameLabels], detections: list[Detections], threshold:
     }
 
 
-def network_runs(dataset: Path, split: str, weights: Path | None = None, progress: bool = True) -> list[SequenceRun]:
-    """The network over every fisheye sequence of a split."""
-    folders = sequence_folders(dataset, split)
+def landmarks_seen(truth: list[FrameLabels], detections: list[Detections], threshold: float) -> dict[str, dict]:
+    """Precision, recall and F1 of "landmark seen here" at each of LANDMARK_SCORES, the detections at or above
+    `threshold` matched to the counted people one to one by box IoU >= 0.5 (unmatched ones: every landmark said
+    seen is wrong; unmatched people: every visible landmark missed)."""
+    counts = np.zeros((len(LANDMARK_SCORES), 3))  # right, wrong, missed
+    levels = np.array(LANDMARK_SCORES)[:, None]
+    for frame, found in zip(truth, detections):
+        found = found.subset(found.scores >= threshold)
+        people = frame.counted
+        boxes, marks = frame.boxes[people], frame.landmarks[people]
+        visible = marks[..., 2] == 2  # (P, 18)
+        iou = iou_matrix(found.boxes, boxes)
+        rows, cols = linear_sum_assignment(-iou) if iou.size else (np.zeros(0, int), np.zeros(0, int))
+        keep = iou[rows, cols] >= 0.5
+        rows, cols = rows[keep], cols[keep]
+        said = found.landmark_scores[:, None, :] >= levels[None]  # (D, S, 18)
+        height = (boxes[cols, 3] - boxes[cols, 1])[:, None]
+        near = (
+            np.hypot(*(found.landmarks[rows] - marks[cols, :, :2]).transpose(2, 0, 1)) < LANDMARK_NEAR_FRACTION * height
+        )
+        right = (said[rows] & (near & visible[cols])[:, None]).sum(axis=(0, 2))
+        counts[:, 0] += right
+        counts[:, 1] += said.sum(axis=(0, 2)) - right
+        counts[:, 2] += visible.sum() - right
+    report = {}
+    for level, (right, wrong, missed) in zip(LANDMARK_SCORES, counts):
+        precision, recall = right / max(right + wrong, 1), right / max(right + missed, 1)
+        f1 = 2 * precision * recall / max(precision + recall, 1e-12)
+        report[f"{level:g}"] = {"precision": float(precision), "recall": float(recall), "f1": float(f1)}
+    return report
+
+
+def network_runs(
+    dataset: Path, split: str, weights: Path | None = None, progress: bool = True, camera: str = "fisheye"
+) -> list[SequenceRun]:
+    """The network over every sequence of a split seen by `camera`."""
+    folders = sequence_folders(dataset, split, camera)
     perceiver = Perceiver.load(weights, threshold=AP_THRESHOLD)
     return [run_network(perceiver, f) for f in tqdm(folders, unit="sequence", disable=not progress)]
 
@@ -151,6 +191,8 @@ def detection_report(truth: list[FrameLabels], detections: list[Detections], key
     if keypoints:
         report["keypoints"] = coco_ap(truth, outputs, LANDMARK_NAMES, keypoints=True)
     report["breakdown"] = breakdown(truth, detections, TrackerConfig().birth_score)
+    if keypoints:
+        report["landmarks_seen"] = landmarks_seen(truth, detections, TrackerConfig().birth_score)
     return report
 
 
@@ -175,6 +217,9 @@ def report_from_runs(runs: list[SequenceRun]) -> dict:
     }
 
 
-def evaluate_network(dataset: Path, split: str = "test", weights: Path | None = None, progress: bool = True) -> dict:
-    """The network and tracker on one split's fisheye sequences (module docstring)."""
-    return {"split": split, **report_from_runs(network_runs(dataset, split, weights, progress))}
+def evaluate_network(
+    dataset: Path, split: str = "test", weights: Path | None = None, progress: bool = True, camera: str = "fisheye"
+) -> dict:
+    """The network and tracker on one split's sequences of `camera` (module docstring)."""
+    runs = network_runs(dataset, split, weights, progress, camera)
+    return {"split": split, "camera": camera, **report_from_runs(runs)}

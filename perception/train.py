@@ -23,6 +23,7 @@ from tqdm import tqdm
 from ari_twin.base.checkpoint import CheckpointError, read_checkpoint, restore_modules, save_checkpoint
 from ari_twin.base.errors import ConfigError
 from ari_twin.base.jsonio import write_json
+from ari_twin.perception.dataset_plan import CAMERAS
 from ari_twin.perception.losses import FairMOTLoss, detection_total
 from ari_twin.perception.mot_data import TrainingCrops, read_image, read_sequence, sequence_folders
 from ari_twin.perception.network import PRESETS, FairMOTNet, NetworkConfig
@@ -34,10 +35,13 @@ VALIDATION_FRAMES = 48  # full-resolution validation frames, spread over the val
 
 @dataclass(frozen=True, kw_only=True)
 class TrainConfig:
-    """A training run: dataset folder, network preset, crop (H, W) [px], batch, steps, learning rate, seed."""
+    """A training run: dataset folder, camera, network preset (or a network to start from), crop (H, W) [px],
+    batch, steps, learning rate, seed."""
 
     dataset: str
+    camera: str = "fisheye"  # which of the dataset's cameras (perception.dataset_plan.CAMERAS)
     network: str = "light"
+    initial_weights: str | None = None  # a network of the same preset to start from (fine-tuning), else scratch
     embedding: int = 128
     crop: tuple[int, int] = (224, 384)
     batch: int = 8
@@ -52,6 +56,8 @@ class TrainConfig:
 
     def validate(self) -> None:
         """Raise ConfigError naming the bad field."""
+        if self.camera not in CAMERAS:
+            raise ConfigError(f"unknown camera '{self.camera}'; valid: {', '.join(CAMERAS)}")
         if self.network not in PRESETS:
             raise ConfigError(f"unknown network '{self.network}'; valid: {', '.join(PRESETS)}")
         if len(self.crop) != 2 or any(c < 32 or c % 32 for c in self.crop):
@@ -128,9 +134,22 @@ def _claim(out: Path, config: TrainConfig) -> None:
     write_json(path, settings)
 
 
-def _validation_batches(dataset: Path, frames: int) -> list[tuple[torch.Tensor, dict[str, torch.Tensor]]]:
+def _initial_network(config: TrainConfig) -> FairMOTNet | None:
+    """The network to start from (`initial_weights`), checked against the run's preset; None: from scratch."""
+    if config.initial_weights is None:
+        return None
+    net = load_network(config.initial_weights)
+    if checkpoint_shape(net.config) != checkpoint_shape(config.network_config()):
+        raise ConfigError(
+            f"initial_weights: {config.initial_weights} is not a '{config.network}' network with embedding "
+            f"{config.embedding} (shape {checkpoint_shape(net.config)})"
+        )
+    return net
+
+
+def _validation_batches(dataset: Path, camera: str, frames: int) -> list[tuple[torch.Tensor, dict[str, torch.Tensor]]]:
     """Full-resolution validation frames with their targets (one frame a batch), spread over the sequences."""
-    sequences = [read_sequence(f) for f in sequence_folders(dataset, "val")]
+    sequences = [read_sequence(f) for f in sequence_folders(dataset, "val", camera)]
     every = [f for s in sequences for f in s.frames]
     picks = np.linspace(0, len(every) - 1, min(frames, len(every))).round().astype(int)
     batches = []
@@ -150,14 +169,17 @@ def train(config: TrainConfig, out: Path, progress: bool = True) -> dict:
     """Train (or continue) the run in `out`; returns the summary written to OUT/summary.json."""
     config.validate()
     dataset = Path(config.dataset)
-    train_sequences = [read_sequence(f) for f in sequence_folders(dataset, "train")]
-    validation = _validation_batches(dataset, VALIDATION_FRAMES)
+    train_sequences = [read_sequence(f) for f in sequence_folders(dataset, "train", config.camera)]
+    validation = _validation_batches(dataset, config.camera, VALIDATION_FRAMES)
+    initial = _initial_network(config)
     _claim(out, config)
     torch.manual_seed(config.seed)
     torch.set_num_threads(config.threads)
     device = torch.device(config.device)
     crops = TrainingCrops(train_sequences, config.crop, config.seed)
     net = FairMOTNet(config.network_config()).to(device)
+    if initial is not None:
+        net.load_state_dict(initial.state_dict())
     loss_fn = FairMOTLoss(crops.identities, config.embedding).to(device)
     optimiser = torch.optim.Adam([*net.parameters(), *loss_fn.parameters()], lr=config.learning_rate)
     step, best, history = 0, math.inf, []

@@ -12,6 +12,10 @@ ARI stands at (14, 5) facing the reception room; 5 people walk, gather in conver
   R_vis = sum over people whose face is in view of 2 - exp(-t_p), t_p [s] since last seen (inf if never);
   R_aud = 0 if nobody speaks, -0.5 if all speakers are out of view, else 2 |speakers in view|;
   R_mov = -16 |a|. The task (a convex or random-MLP combination) turns them into the reward.
+Observation variants (`GazeConfig.observation`): "projected" (default) makes the heatmaps from the people's
+landmarks projected into the head camera (geometric visibility, no rendering); "perceived" (physics fidelity
+only) from what the perception network finds in the rendered head-camera image (`perceived_view`). The
+reward is scored on the true landmarks either way.
 Scene variants (`GazeConfig.scene`): "ari" (default) is ARI's real head camera, 80 x 64.4 deg, which sees
 0.70 x 0.62 of the 2 x 1 scene; "d6.5" is the deliverable's camera, 0.4 x 0.3 of the scene, with t_p
 counted in frames (steps) as D6.5 does, so that a person kept in view earns 2 - exp(-1) = 1.63 a step
@@ -27,6 +31,7 @@ import cv2
 import gymnasium as gym
 import numpy as np
 
+from ari_twin.base.errors import ConfigError
 from ari_twin.controllers.diff_drive import Twist
 from ari_twin.learning.envs.head_view import (
     HEATMAP_CELLS,
@@ -37,6 +42,7 @@ from ari_twin.learning.envs.head_view import (
     landmark_heatmaps,
     view_points,
 )
+from ari_twin.learning.envs.perceived_view import PerceivedView
 from ari_twin.learning.envs.reward_families import Task
 from ari_twin.learning.envs.twin_env import TwinEnv, TwinEnvConfig
 from ari_twin.sim.audio import SoundMap, sound_map
@@ -45,6 +51,7 @@ from ari_twin.sim.people.avatar import LANDMARK_NAMES
 from ari_twin.sim.world import WorldConfig
 
 COMPONENTS = ("vis", "aud", "mov")
+OBSERVATIONS = ("projected", "perceived")
 D65_FOV_SCENE = (0.4, 0.3)  # D6.5: the head camera's field of view in the 2 x 1 normalised scene
 MOVEMENT_GAIN = 16.0  # K_mov of eq. 5.25
 _EARS = [LANDMARK_NAMES.index("right_ear"), LANDMARK_NAMES.index("left_ear")]
@@ -59,6 +66,18 @@ class GazeConfig(TwinEnvConfig):
 
     groups: int = 2  # conversation groups at the start (speech happens in groups)
     scene: Literal["ari", "d6.5"] = "ari"  # ARI's real head camera, or D6.5's field of view with t_p in frames
+    observation: Literal["projected", "perceived"] = "projected"  # the heatmaps' source (module docstring)
+    perception_weights: str | None = None  # the network of observation="perceived" (None: perceived_view's)
+
+    def check(self) -> None:
+        """Raise ConfigError naming the bad field."""
+        super().check()
+        if self.observation not in OBSERVATIONS:
+            raise ConfigError(f"unknown observation '{self.observation}'; valid: {', '.join(OBSERVATIONS)}")
+        if self.observation == "perceived" and self.fidelity != "physics":
+            raise ConfigError("observation='perceived' renders the head camera: it needs fidelity='physics'")
+        if self.observation == "perceived" and self.scene != "ari":
+            raise ConfigError("observation='perceived' sees through ARI's own head camera: it needs scene='ari'")
 
     def gaze_scene(self) -> GazeScene:
         """The head's reach and the camera's field of view of this variant."""
@@ -117,6 +136,9 @@ class AriGazeEnv(TwinEnv):
         self._last_seen_s = np.full(self.config.num_people, -np.inf)
         self.view: CameraView | None = None  # the last step's view of every person's landmarks (for videos)
         self.sound: SoundMap | None = None  # the last step's sound map
+        self.perceived: PerceivedView | None = None
+        if self.config.observation == "perceived":
+            self.perceived = PerceivedView(self.physics_world.model, self.scene, self.config.perception_weights)
 
     def reset(self, *, seed: int | None = None, options: dict | None = None) -> tuple[np.ndarray, dict]:
         """New people placement drawn from the env's generator; options={"task": task} switches the task."""
@@ -162,7 +184,10 @@ class AriGazeEnv(TwinEnv):
             position, rotation, np.concatenate([landmarks, head_centres], 1), crowd.position, twin.heights_m, self.scene
         )
         seen = view.visible[:, :-1] & facing_camera(position, landmarks, twin.head_yaw_world())
-        self.view = CameraView(view.image_xy[:, :-1], seen)
+        if self.perceived is None:
+            self.view = CameraView(view.image_xy[:, :-1], seen)
+        else:
+            self.view = self.perceived(self.physics_world.data)
         self.sound = heard = sound_map(
             self._sound,
             landmarks[:, _NOSE],
@@ -173,6 +198,13 @@ class AriGazeEnv(TwinEnv):
         )
         obs = np.concatenate([landmark_heatmaps(self.view).ravel(), heard.heatmap.ravel(), twin.head_angles()])
         return obs.astype(np.float32), view.visible[:, -1]
+
+    def close(self) -> None:
+        """Release the perceived view's camera (if any)."""
+        if self.perceived is not None:
+            self.perceived.close()
+            self.perceived = None
+        super().close()
 
     def video_panels(self, camera_image: np.ndarray) -> list[np.ndarray]:
         """The head camera with the landmarks the environment sees drawn on, and the sound map over the scene."""

@@ -32,6 +32,9 @@ class TwinEnvConfig:
         """The world both fidelities build."""
         raise NotImplementedError
 
+    def check(self) -> None:
+        """Raise ConfigError naming a bad field (environments add their own); called before the twin is built."""
+
 
 class TwinEnv(gym.Env):
     """A gymnasium env on a twin whose reward is a task over named components. Actions (2,) in [-1, 1]."""
@@ -41,6 +44,7 @@ class TwinEnv(gym.Env):
 
     def __init__(self, config: TwinEnvConfig, task: Task | None, options: dict[str, Any]) -> None:
         self.config = dataclasses.replace(config, **options)
+        self.config.check()
         self.twin: Twin = make_twin(self.config.fidelity, self.config.world(), self.config.step_s)
         self.action_space = gym.spaces.Box(-1.0, 1.0, shape=(2,), dtype=np.float32)
         self.task: Task = task or sample_tasks(self.config.family, np.random.default_rng(0), len(self.components), 1)[0]

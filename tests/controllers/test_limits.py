@@ -87,6 +87,15 @@ def test_soft_bounds_and_violations():
     assert len(found) == 1 and "head_1_joint" in found[0]
 
 
+def test_a_subset_is_the_named_joints_own_limits():
+    names = ("head_1_joint", "arm_left_2_joint", "arm_right_4_joint")
+    picked = JointLimits.for_joints(names).subset([2, 0])
+    alone = JointLimits.for_joints((names[2], names[0]))
+    assert picked.names == alone.names
+    for field in ("lower", "upper", "velocity", "acceleration", "jerk"):
+        np.testing.assert_array_equal(getattr(picked, field), getattr(alone, field))
+
+
 def test_unknown_joint_is_named():
     with pytest.raises(ConfigError, match="arm_left_5_joint"):
         JointLimits.for_joints(["arm_left_5_joint"])

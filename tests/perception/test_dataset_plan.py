@@ -33,6 +33,15 @@ def test_world_seeds_are_distinct_and_plans_repeat_for_the_same_dataset_seed():
     assert min(people) == 0 and max(people) == MAX_PEOPLE
 
 
+def test_the_people_range_narrows_the_count_and_is_checked():
+    assert {plan_sequence(7, k, 5.0, people=(1, 1)).world.num_people for k in range(30)} == {1}
+    counts = [plan_sequence(7, k, 5.0, people=(2, 4)).world.num_people for k in range(60)]
+    assert min(counts) == 2 and max(counts) == 4
+    for bad in ((2, 1), (-1, 3), (0, MAX_PEOPLE + 1)):
+        with pytest.raises(ConfigError, match="people must be LOW,HIGH"):
+            plan_sequence(7, 0, 5.0, people=bad)
+
+
 @settings(max_examples=25, deadline=None)
 @given(seed=st.integers(0, 2**32 - 1), index=st.integers(0, 10_000))
 def test_every_plan_resolves_with_ari_and_furniture_inside_the_room_and_apart(seed, index):

@@ -7,7 +7,7 @@ import pytest
 import torch
 
 from ari_twin.perception.decode import Detections
-from ari_twin.perception.evaluate import breakdown, evaluate_network
+from ari_twin.perception.evaluate import breakdown, evaluate_network, landmarks_seen
 from ari_twin.perception.metrics import FrameTracks, coco_ap, oks_sigmas, tracking_metrics
 from ari_twin.perception.mot_data import FrameLabels
 from ari_twin.perception.network import FairMOTNet, NetworkConfig
@@ -88,6 +88,28 @@ def test_breakdown_counts_recall_by_distance_and_precision():
     assert result["recall"] == 0.5 and result["precision"] == 0.5
     assert result["by_distance"]["0-2 m"] == {"people": 1, "recall": 1.0}
     assert result["by_distance"]["4-6 m"] == {"people": 1, "recall": 0.0}
+
+
+def test_landmarks_seen_known_values():
+    truth = [_frame([A, B], [1, 2])]  # A is 100 px tall: landmarks said seen must lie within 10 px
+    marks = truth[0].landmarks[0, :, :2].astype(float)
+    found_marks = marks.copy()
+    found_marks[9:] += 30.0  # the second half said where they are not
+    scores = np.array([0.9] * 9 + [0.25] * 9)
+    found = Detections(
+        np.array([A, [400, 10, 440, 110]], float),  # A found; B missed; a false detection elsewhere
+        np.array([0.9, 0.9]),
+        np.zeros((2, 4)),
+        np.stack([found_marks, marks]),
+        np.stack([scores, np.full(18, 0.15)]),
+    )
+    seen = landmarks_seen(truth, [found], 0.4)
+    # at 0.1: 36 said seen, 9 right; 36 visible in all (B's 18 missed)
+    assert seen["0.1"]["precision"] == pytest.approx(9 / 36) and seen["0.1"]["recall"] == pytest.approx(9 / 36)
+    # at 0.2: the false detection's landmarks drop out; at 0.3 the misplaced ones too
+    assert seen["0.2"]["precision"] == pytest.approx(9 / 18) and seen["0.3"]["precision"] == 1.0
+    assert seen["0.3"]["recall"] == pytest.approx(9 / 36) and seen["0.3"]["f1"] == pytest.approx(0.4)
+    assert seen["0.5"] == seen["0.3"]
 
 
 def test_the_whole_evaluation_runs_on_a_dataset(tmp_path):

@@ -91,6 +91,26 @@ def test_a_run_checkpoints_resumes_and_refuses_another_configuration(synthetic, 
         train(TrainConfig(dataset=str(synthetic), steps=3, seed=1, **SMALL_RUN), out, progress=False)
 
 
+def test_fine_tuning_starts_from_the_given_network_and_refuses_another_preset(synthetic, tmp_path):
+    first = tmp_path / "first"
+    train(TrainConfig(dataset=str(synthetic), steps=2, seed=1, **SMALL_RUN), first, progress=False)  # another init
+    start = load_network(first / "best.pt").state_dict()
+    tiny = {**SMALL_RUN, "warmup_steps": 1}
+    config = TrainConfig(
+        dataset=str(synthetic), steps=1, learning_rate=1e-9, initial_weights=str(first / "best.pt"), **tiny
+    )
+    train(config, tmp_path / "tuned", progress=False)
+    tuned = load_network(tmp_path / "tuned" / "best.pt").state_dict()
+    scratch = train(TrainConfig(dataset=str(synthetic), steps=1, learning_rate=1e-9, **tiny), tmp_path / "new", False)
+    assert scratch["history"]
+    fresh = load_network(tmp_path / "new" / "best.pt").state_dict()
+    weights = [k for k, v in start.items() if v.is_floating_point() and "running" not in k]
+    assert all(torch.allclose(tuned[k], start[k], atol=1e-3) for k in weights)
+    assert not all(torch.allclose(fresh[k], start[k], atol=1e-3) for k in weights)
+    with pytest.raises(ConfigError, match="is not a 'light' network"):
+        train(TrainConfig(dataset=str(synthetic), initial_weights=str(first / "best.pt")), tmp_path / "x", False)
+
+
 def test_a_saved_network_loads_with_the_same_outputs_to_float16_precision(tmp_path):
     torch.manual_seed(0)
     net = FairMOTNet(NetworkConfig(widths=(8, 8, 8, 8), blocks=(1, 1, 1, 1), fused=8, head=8, embedding=8)).eval()

@@ -1,0 +1,133 @@
+"""Perception in the gaze loop (issue 13, item 7): the committed gaze policy with perceived and with projected
+landmark heatmaps, on the same tasks and worlds, at the physics fidelity.
+
+Run: `python -m ari_twin.learning.experiments.perceived_gaze [--policy results/checkpoints/gaze_mlp_rbf_pearl.pt]
+[--tasks 10 --worlds 2] [--out results/perceived_gaze]`.
+`AriGaze-v0` with observation="projected" makes the 18 landmark heatmaps from the people's landmarks projected
+into the head camera; with "perceived" from what the perception network finds in the rendered head-camera
+frame (`learning.envs.perceived_view`). Both score the reward on the true landmarks. On each of the reward
+family's first `tasks` meta-test tasks the policy adapts as in meta-testing (200 exploration steps on the
+task's exploration world, in the same observation mode) and plays the first `worlds` evaluation worlds;
+`meta_rl.meta_test` does exactly this in meta_social. The scripted references run each world once and are
+scored under every task: still and the family's best fixed policy (they never look at the heatmaps: projected
+only), and the two that do, in both modes (track-faces; attend: the loudest speaker, else the faces). Each
+(method, mode) is written to `<out>/runs/` when done; a rerun with the same policy, tasks and worlds skips
+those there. `results.json` has every return and, per method, the
+paired difference perceived - projected over (task, world) pairs with its bootstrap CI and tests.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+
+import numpy as np
+import torch
+from tqdm import tqdm
+
+from ari_twin.base.atomic import atomic_output
+from ari_twin.base.jsonio import write_json
+from ari_twin.learning.envs.gaze import OBSERVATIONS
+from ari_twin.learning.evaluation.episodes import run_episode, world_seeds
+from ari_twin.learning.evaluation.policies import check_fits, load_pearl, reference_policy
+from ari_twin.learning.evaluation.statistics import holm_correct, paired_comparison
+from ari_twin.learning.experiments import meta_rl
+from ari_twin.learning.experiments.entry import exact_command
+from ari_twin.learning.experiments.families import FAMILIES
+from ari_twin.learning.experiments.meta_rl import MetaConfig
+
+POLICY = Path("results/checkpoints/gaze_mlp_rbf_pearl.pt")
+BLIND = ("still", "best-fixed")  # scripted references that never read the heatmaps
+SEEING = ("track-faces", "attend")  # scripted references that steer by them
+POLICY_NAME = "RBF-PEARL"
+
+
+def policy_returns(policy: Path, mode: str, tasks: int, worlds: int) -> list[list[float]]:
+    """The adapted policy's returns (tasks, worlds) with observation `mode`, physics fidelity."""
+    agent, metadata = load_pearl(policy, "gaze")
+    family = FAMILIES[metadata["experiment"]]
+    env = family.make_env(fidelity="physics", observation=mode)
+    check_fits(agent, env, "gaze", policy)
+    meta = MetaConfig(test_tasks=tasks)
+    test = family.tasks(tasks, "test")
+    try:
+        return meta_rl.meta_test(agent, env, test, meta, int(metadata.get("seed", 0)), worlds)["adapted"]
+    finally:
+        env.close()
+
+
+def scripted_returns(family_name: str, name: str, mode: str, tasks: int, worlds: int) -> list[list[float]]:
+    """A scripted policy's returns (tasks, worlds): each evaluation world run once, scored under every task."""
+    family = FAMILIES[family_name]
+    env = family.make_env(fidelity="physics", observation=mode)
+    try:
+        policy = reference_policy(env, name, family_name)
+        episodes = [run_episode(env, policy, s) for s in world_seeds("evaluation", worlds)]
+        ranges = env.task_input_ranges()
+        return [[e.score(task, ranges) for e in episodes] for task in family.tasks(tasks, "test")]
+    finally:
+        env.close()
+
+
+def analyse(runs: dict[str, dict[str, list[list[float]]]]) -> dict:
+    """Per method: mean return per mode and the paired difference perceived - projected (Holm over methods)."""
+    methods = {}
+    for method, modes in runs.items():
+        entry: dict = {f"{mode}_mean": float(np.mean(values)) for mode, values in modes.items()}
+        if set(OBSERVATIONS) <= set(modes):
+            perceived, projected = (np.ravel(modes[m]) for m in ("perceived", "projected"))
+            entry["perceived_minus_projected"] = paired_comparison(perceived, projected)
+        methods[method] = entry
+    tests = {m: e["perceived_minus_projected"] for m, e in methods.items() if "perceived_minus_projected" in e}
+    if tests:
+        holm_correct(tests)
+    return methods
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--policy", type=Path, default=POLICY, help="a gaze RBF-PEARL checkpoint (meta_social's)")
+    parser.add_argument("--tasks", type=int, default=10, help="the family's first meta-test tasks")
+    parser.add_argument("--worlds", type=int, default=2, help="evaluation worlds per task")
+    parser.add_argument("--out", type=Path, default=Path("results/perceived_gaze"))
+    args = parser.parse_args()
+    if args.tasks < 1 or args.worlds < 1:
+        parser.error("--tasks and --worlds must be >= 1")
+    _, metadata = load_pearl(args.policy, "gaze")  # a bad checkpoint fails before any work
+    family_name = str(metadata["experiment"])
+    torch.set_num_threads(1)
+    runs_folder = args.out / "runs"
+    runs_folder.mkdir(parents=True, exist_ok=True)
+    jobs = [(s, "projected") for s in BLIND] + [(m, o) for m in (POLICY_NAME, *SEEING) for o in OBSERVATIONS]
+    setting = {"policy": str(args.policy), "tasks": args.tasks, "worlds": args.worlds}
+    runs: dict[str, dict[str, list[list[float]]]] = {}
+    for method, mode in tqdm(jobs, desc="jobs", unit="job"):
+        path = runs_folder / f"{method}_{mode}.json"
+        if path.is_file() and json.loads(path.read_text())["setting"] != setting:
+            parser.error(f"{path} was run with another --policy, --tasks or --worlds; use another --out")
+        if not path.is_file():
+            if method == POLICY_NAME:
+                returns = policy_returns(args.policy, mode, args.tasks, args.worlds)
+            else:
+                returns = scripted_returns(family_name, method, mode, args.tasks, args.worlds)
+            with atomic_output(path) as tmp:
+                tmp.write_text(json.dumps({"setting": setting, "returns": returns}))
+        runs.setdefault(method, {})[mode] = json.loads(path.read_text())["returns"]
+    summary = {
+        "command": exact_command(),
+        **setting,
+        "family": family_name,
+        "methods": analyse(runs),
+        "runs": runs,
+    }
+    write_json(args.out / "results.json", summary)
+    for method, entry in summary["methods"].items():
+        test = entry.get("perceived_minus_projected")
+        seen = f"  perceived {entry['perceived_mean']:8.1f}" if "perceived_mean" in entry else ""
+        drop = f", difference {test['mean_difference']:+.1f} (p_Holm {test['p_holm']:.2g})" if test else ""
+        print(f"{method:12s} projected {entry['projected_mean']:8.1f}{seen}{drop}")
+
+
+if __name__ == "__main__":
+    main()
