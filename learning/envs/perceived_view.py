@@ -2,10 +2,11 @@
 
 In the physics fidelity the head camera (597 x 448, `sim.world.ari_camera`) is rendered at every
 environment step and the perception network (`perception.inference.Perceiver`; by default the one
-fine-tuned on head-camera frames, `HEAD_WEIGHTS`) finds the people and their 18 landmarks in it. Each
-landmark's pixel becomes the normalised image coordinates that `head_view.view_points` gives a projected
-landmark (x right, y down, -1 and 1 at the edges of the field of view), and it counts as seen when the
-network scores it at least `LANDMARK_SCORE`. The heatmaps are then made as from projected landmarks.
+fine-tuned on head-camera frames, `perception.inference.HEAD_CAMERA_WEIGHTS`) finds the people and their
+18 landmarks in it. Each landmark's pixel becomes the normalised image coordinates that
+`head_view.view_points` gives a projected landmark (x right, y down, -1 and 1 at the edges of the field of
+view), and it counts as seen when the network scores it at least `LANDMARK_SCORE`. The heatmaps are then
+made as from projected landmarks.
 """
 
 from __future__ import annotations
@@ -18,11 +19,10 @@ import numpy as np
 from ari_twin.base.errors import ConfigError
 from ari_twin.learning.envs.head_view import CameraView, GazeScene
 from ari_twin.perception.decode import Detections
-from ari_twin.perception.inference import Perceiver
+from ari_twin.perception.inference import HEAD_CAMERA_WEIGHTS, Perceiver
 from ari_twin.sim.cameras import PinholeCamera
 from ari_twin.sim.world import ari_camera
 
-HEAD_WEIGHTS = Path(__file__).resolve().parents[2] / "perception" / "weights" / "fairmot_light_head.pt"
 # A detected landmark whose heatmap peak scores less is taken as not seen. Chosen on the head camera's validation
 # split (`ari-twin eval-perception data/twin_head --split val --camera head`, "landmarks seen"): F1 0.490 at 0.2
 # (precision 0.49, recall 0.49), 0.485 at 0.1, 0.477 at 0.3, 0.407 at 0.4.
@@ -33,7 +33,7 @@ class PerceivedView:
     """Renders the head camera and returns what the network sees in it as a CameraView of (N, 18) landmarks."""
 
     def __init__(self, model: mujoco.MjModel, scene: GazeScene, weights: Path | str | None = None) -> None:
-        self.perceiver = Perceiver.load(weights or HEAD_WEIGHTS)
+        self.perceiver = Perceiver.load(weights or HEAD_CAMERA_WEIGHTS)
         camera = ari_camera(model, "head")
         if not isinstance(camera, PinholeCamera):  # ari_camera's head view is a pinhole camera
             raise ConfigError("the head camera must be a pinhole camera")
