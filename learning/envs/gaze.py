@@ -14,8 +14,9 @@ ARI stands at (14, 5) facing the reception room; 5 people walk, gather in conver
   R_mov = -16 |a|. The task (a convex or random-MLP combination) turns them into the reward.
 Observation variants (`GazeConfig.observation`): "projected" (default) makes the heatmaps from the people's
 landmarks projected into the head camera (geometric visibility, no rendering); "perceived" (physics fidelity
-only) from what the perception network finds in the rendered head-camera image (`perceived_view`). The
-reward is scored on the true landmarks either way.
+only) from what the perception network finds in the rendered head-camera image (`perceived_view`); "blind"
+leaves them empty (an ablation: what a policy does without the landmarks). The reward is scored on the true
+landmarks in every variant.
 Scene variants (`GazeConfig.scene`): "ari" (default) is ARI's real head camera, 80 x 64.4 deg, which sees
 0.70 x 0.62 of the 2 x 1 scene; "d6.5" is the deliverable's camera, 0.4 x 0.3 of the scene, with t_p
 counted in frames (steps) as D6.5 does, so that a person kept in view earns 2 - exp(-1) = 1.63 a step
@@ -51,7 +52,7 @@ from ari_twin.sim.people.avatar import LANDMARK_NAMES
 from ari_twin.sim.world import WorldConfig
 
 COMPONENTS = ("vis", "aud", "mov")
-OBSERVATIONS = ("projected", "perceived")
+OBSERVATIONS = ("projected", "perceived", "blind")
 D65_FOV_SCENE = (0.4, 0.3)  # D6.5: the head camera's field of view in the 2 x 1 normalised scene
 MOVEMENT_GAIN = 16.0  # K_mov of eq. 5.25
 _EARS = [LANDMARK_NAMES.index("right_ear"), LANDMARK_NAMES.index("left_ear")]
@@ -66,7 +67,7 @@ class GazeConfig(TwinEnvConfig):
 
     groups: int = 2  # conversation groups at the start (speech happens in groups)
     scene: Literal["ari", "d6.5"] = "ari"  # ARI's real head camera, or D6.5's field of view with t_p in frames
-    observation: Literal["projected", "perceived"] = "projected"  # the heatmaps' source (module docstring)
+    observation: Literal["projected", "perceived", "blind"] = "projected"  # the heatmaps' source (module docstring)
     perception_weights: str | None = None  # the network of observation="perceived" (None: perceived_view's)
 
     def check(self) -> None:
@@ -184,10 +185,12 @@ class AriGazeEnv(TwinEnv):
             position, rotation, np.concatenate([landmarks, head_centres], 1), crowd.position, twin.heights_m, self.scene
         )
         seen = view.visible[:, :-1] & facing_camera(position, landmarks, twin.head_yaw_world())
-        if self.perceived is None:
-            self.view = CameraView(view.image_xy[:, :-1], seen)
-        else:
+        if self.perceived is not None:
             self.view = self.perceived(self.physics_world.data)
+        elif self.config.observation == "blind":
+            self.view = CameraView(view.image_xy[:0, :-1], seen[:0])
+        else:
+            self.view = CameraView(view.image_xy[:, :-1], seen)
         self.sound = heard = sound_map(
             self._sound,
             landmarks[:, _NOSE],

@@ -10,10 +10,12 @@ family's first `tasks` meta-test tasks the policy adapts as in meta-testing (200
 task's exploration world, in the same observation mode) and plays the first `worlds` evaluation worlds;
 `meta_rl.meta_test` does exactly this in meta_social. The scripted references run each world once and are
 scored under every task: still and the family's best fixed policy (they never look at the heatmaps: projected
-only), and the two that do, in both modes (track-faces; attend: the loudest speaker, else the faces). Each
+only), and the two that do, in both modes (track-faces; attend: the loudest speaker, else the faces). The policy
+also plays with observation="blind" (no landmarks at all): how much it uses them in the first place. Each
 (method, mode) is written to `<out>/runs/` when done; a rerun with the same policy, tasks and worlds skips
 those there. `results.json` has every return and, per method, the
-paired difference perceived - projected over (task, world) pairs with its bootstrap CI and tests.
+paired differences perceived - projected and blind - projected over (task, world) pairs with bootstrap CIs
+and tests, Holm-corrected together.
 """
 
 from __future__ import annotations
@@ -71,15 +73,16 @@ def scripted_returns(family_name: str, name: str, mode: str, tasks: int, worlds:
 
 
 def analyse(runs: dict[str, dict[str, list[list[float]]]]) -> dict:
-    """Per method: mean return per mode and the paired difference perceived - projected (Holm over methods)."""
+    """Per method: mean return per mode and, for each other mode it ran, the paired difference mode - projected
+    over (task, world) pairs (Holm over all of them)."""
     methods = {}
+    tests = {}
     for method, modes in runs.items():
         entry: dict = {f"{mode}_mean": float(np.mean(values)) for mode, values in modes.items()}
-        if set(OBSERVATIONS) <= set(modes):
-            perceived, projected = (np.ravel(modes[m]) for m in ("perceived", "projected"))
-            entry["perceived_minus_projected"] = paired_comparison(perceived, projected)
+        for mode in [m for m in modes if m != "projected" and "projected" in modes]:
+            test = paired_comparison(np.ravel(modes[mode]), np.ravel(modes["projected"]))
+            entry[f"{mode}_minus_projected"] = tests[f"{method}: {mode}"] = test
         methods[method] = entry
-    tests = {m: e["perceived_minus_projected"] for m, e in methods.items() if "perceived_minus_projected" in e}
     if tests:
         holm_correct(tests)
     return methods
@@ -99,7 +102,9 @@ def main() -> None:
     torch.set_num_threads(1)
     runs_folder = args.out / "runs"
     runs_folder.mkdir(parents=True, exist_ok=True)
-    jobs = [(s, "projected") for s in BLIND] + [(m, o) for m in (POLICY_NAME, *SEEING) for o in OBSERVATIONS]
+    seeing = [m for m in OBSERVATIONS if m != "blind"]
+    jobs = [(s, "projected") for s in BLIND] + [(m, o) for m in (POLICY_NAME, *SEEING) for o in seeing]
+    jobs.append((POLICY_NAME, "blind"))
     setting = {"policy": str(args.policy), "tasks": args.tasks, "worlds": args.worlds}
     runs: dict[str, dict[str, list[list[float]]]] = {}
     for method, mode in tqdm(jobs, desc="jobs", unit="job"):
@@ -123,10 +128,13 @@ def main() -> None:
     }
     write_json(args.out / "results.json", summary)
     for method, entry in summary["methods"].items():
-        test = entry.get("perceived_minus_projected")
-        seen = f"  perceived {entry['perceived_mean']:8.1f}" if "perceived_mean" in entry else ""
-        drop = f", difference {test['mean_difference']:+.1f} (p_Holm {test['p_holm']:.2g})" if test else ""
-        print(f"{method:12s} projected {entry['projected_mean']:8.1f}{seen}{drop}")
+        line = f"{method:12s} projected {entry['projected_mean']:8.1f}"
+        for mode in ("perceived", "blind"):
+            if f"{mode}_mean" in entry:
+                test = entry[f"{mode}_minus_projected"]
+                difference = f"{test['mean_difference']:+.1f}, p_Holm {test['p_holm']:.2g}"
+                line += f"  {mode} {entry[f'{mode}_mean']:8.1f} ({difference})"
+        print(line)
 
 
 if __name__ == "__main__":

@@ -68,6 +68,17 @@ def test_the_head_network_sees_the_landmarks_where_they_are_projected_and_repeat
     assert cosine.mean() > 0.75  # measured 0.91 over 30 steps of this episode
 
 
+def test_a_blind_gaze_env_sees_no_landmarks_but_scores_the_same_world():
+    seeing, blind = AriGazeEnv(), AriGazeEnv(observation="blind")
+    for env in (seeing, blind):
+        env.reset(seed=0)
+    for _ in range(5):
+        a, b = seeing.step(np.array([0.4, 0.0])), blind.step(np.array([0.4, 0.0]))
+        assert not b[0][:HEATMAP_SIZE].any() and a[0][:HEATMAP_SIZE].any()
+        np.testing.assert_array_equal(a[0][HEATMAP_SIZE:], b[0][HEATMAP_SIZE:])  # sound map and head angles
+        assert a[1] == b[1]  # the same reward: scored on the true landmarks
+
+
 @pytest.mark.parametrize(
     ("options", "message"),
     [
@@ -91,3 +102,7 @@ def test_the_experiment_pairs_perceived_with_projected_returns_per_method():
     test = methods["policy"]["perceived_minus_projected"]
     assert test["mean_difference"] == pytest.approx(-1.75) and test["n"] == 4
     assert methods["policy"]["perceived_mean"] == pytest.approx(11.25) and test["p_holm"] == test["p"]
+    runs["policy"]["blind"] = [[0.0, 2.0], [4.0, 6.0]]  # 10 below projected everywhere: p = 0
+    both = analyse(runs)["policy"]
+    assert both["blind_minus_projected"]["mean_difference"] == -10.0 and both["blind_minus_projected"]["p_holm"] == 0
+    assert both["perceived_minus_projected"]["p_holm"] == pytest.approx(test["p"])  # Holm: the larger p times 1
