@@ -40,7 +40,7 @@ from ari_twin.learning.experiments.families import FAMILIES
 from ari_twin.learning.experiments.meta_rl import MetaConfig
 
 POLICY = Path("results/checkpoints/gaze_mlp_rbf_pearl.pt")
-BLIND = ("still", "best-fixed")  # scripted references that never read the heatmaps
+FIXED = ("still", "best-fixed")  # scripted references that never read the heatmaps
 SEEING = ("track-faces", "attend")  # scripted references that steer by them
 POLICY_NAME = "RBF-PEARL"
 
@@ -103,7 +103,7 @@ def main() -> None:
     runs_folder = args.out / "runs"
     runs_folder.mkdir(parents=True, exist_ok=True)
     seeing = [m for m in OBSERVATIONS if m != "blind"]
-    jobs = [(s, "projected") for s in BLIND] + [(m, o) for m in (POLICY_NAME, *SEEING) for o in seeing]
+    jobs = [(s, "projected") for s in FIXED] + [(m, o) for m in (POLICY_NAME, *SEEING) for o in seeing]
     jobs.append((POLICY_NAME, "blind"))
     setting = {"policy": str(args.policy), "tasks": args.tasks, "worlds": args.worlds}
     runs: dict[str, dict[str, list[list[float]]]] = {}
