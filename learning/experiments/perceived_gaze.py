@@ -13,9 +13,8 @@ scored under every task: still and the family's best fixed policy (they never lo
 only), and the two that do, in both modes (track-faces; attend: the loudest speaker, else the faces). The policy
 also plays with observation="blind" (no landmarks at all): how much it uses them in the first place. Each
 (method, mode) is written to `<out>/runs/` when done; a rerun with the same policy, tasks and worlds skips
-those there. `results.json` has every return and, per method, the
-paired differences perceived - projected and blind - projected over (task, world) pairs with bootstrap CIs
-and tests, Holm-corrected together.
+those there. `results.json` has every return and, per method, the paired differences perceived - projected
+and blind - projected over (task, world) pairs with bootstrap CIs and tests, Holm-corrected together.
 """
 
 from __future__ import annotations
@@ -28,6 +27,7 @@ import numpy as np
 import torch
 from tqdm import tqdm
 
+from ari_twin.base.argtypes import input_file, int_in, output_folder
 from ari_twin.base.atomic import atomic_output
 from ari_twin.base.jsonio import write_json
 from ari_twin.learning.envs.gaze import OBSERVATIONS
@@ -90,13 +90,13 @@ def analyse(runs: dict[str, dict[str, list[list[float]]]]) -> dict:
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("--policy", type=Path, default=POLICY, help="a gaze RBF-PEARL checkpoint (meta_social's)")
-    parser.add_argument("--tasks", type=int, default=10, help="the family's first meta-test tasks")
-    parser.add_argument("--worlds", type=int, default=2, help="evaluation worlds per task")
-    parser.add_argument("--out", type=Path, default=Path("results/perceived_gaze"))
+    parser.add_argument(
+        "--policy", type=input_file(".pt"), default=POLICY, help="a gaze RBF-PEARL checkpoint (meta_social's)"
+    )
+    parser.add_argument("--tasks", type=int_in(1, 1000), default=10, help="the family's first meta-test tasks")
+    parser.add_argument("--worlds", type=int_in(1, 1000), default=2, help="evaluation worlds per task")
+    parser.add_argument("--out", type=output_folder, default=Path("results/perceived_gaze"))
     args = parser.parse_args()
-    if args.tasks < 1 or args.worlds < 1:
-        parser.error("--tasks and --worlds must be >= 1")
     _, metadata = load_pearl(args.policy, "gaze")  # a bad checkpoint fails before any work
     family_name = str(metadata["experiment"])
     torch.set_num_threads(1)
