@@ -163,15 +163,18 @@ def coco_documents(
 
 
 def coco_ap(truth: list[FrameLabels], outputs: list[FrameTracks], names: tuple[str, ...], keypoints: bool) -> dict:
-    """AP, AP50, AP75 and AR (max 100) of boxes, or with keypoints=True of OKS on the 18 landmarks."""
+    """AP, AP50, AP75 and AR (max 100) of boxes, or with keypoints=True of OKS on the 18 landmarks; and COCO's AP
+    by the person's box area [px^2]: "AP_small" (< 32^2, boxes only: COCO labels no keypoints on small people),
+    "AP_medium" (32^2 to 96^2), "AP_large" (> 96^2), None where the range holds nobody."""
     from pycocotools.coco import COCO  # here, as trackeval above
     from pycocotools.cocoeval import COCOeval
 
     gt_doc, results = coco_documents(truth, outputs, names)
     if keypoints:
         results = [r for r in results if "keypoints" in r]
+    by_area = ("AP_medium", "AP_large") if keypoints else ("AP_small", "AP_medium", "AP_large")
     if not results:
-        return {"AP": 0.0, "AP50": 0.0, "AP75": 0.0, "AR": 0.0}
+        return {"AP": 0.0, "AP50": 0.0, "AP75": 0.0, "AR": 0.0, **dict.fromkeys(by_area, 0.0)}
     with contextlib.redirect_stdout(io.StringIO()):
         gt = COCO()
         gt.dataset = gt_doc
@@ -185,4 +188,11 @@ def coco_ap(truth: list[FrameLabels], outputs: list[FrameTracks], names: tuple[s
         evaluation.summarize()
     stats = evaluation.stats
     recall_index = 5 if keypoints else 8  # AR at maxDets 20 (keypoints) / 100 (boxes)
-    return {"AP": float(stats[0]), "AP50": float(stats[1]), "AP75": float(stats[2]), "AR": float(stats[recall_index])}
+    areas = {name: float(stats[3 + k]) for k, name in enumerate(by_area)}  # COCOeval's -1: nobody in the range
+    return {
+        "AP": float(stats[0]),
+        "AP50": float(stats[1]),
+        "AP75": float(stats[2]),
+        "AR": float(stats[recall_index]),
+        **{name: (value if value >= 0 else None) for name, value in areas.items()},
+    }

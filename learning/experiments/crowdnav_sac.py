@@ -8,7 +8,8 @@ starts a new run from another run's checkpoint (its steps, replay, curve and bes
 go on with another discount from the same point.
 Training episodes are drawn from reset seeds 10^6 + episode index (never the benchmark's); every
 `eval_every` steps the deterministic policy runs `validation_episodes` benchmark episodes of seed 1 and
-the best (success, then time to goal) is kept as `policy_best.pt`. At the end the best policy runs the
+the best (success, then time to goal) is kept as `policy_best.pt` (with `--env.shield true`, the agent trains
+and is validated behind the safety shield). At the end the best policy runs the
 benchmark's test episodes (seed 0, `test_episodes`, the episodes every peer policy ran) at the fast and the
 physics fidelity: `results.json` has both with the fast-to-physics gap and McNemar's paired test of success
 against each peer (from results/social_nav_bench/runs), `curve.png` the validation curve; with `shield`
@@ -99,7 +100,9 @@ def _setting(config: CrowdNavSACConfig, seed: int, episodes: int, fidelity: str 
 
 
 def _score(agent: SAC, config: CrowdNavSACConfig, setting: BenchSetting) -> dict:
-    return bench("sac", LearnedNavPolicy(agent, config.env), setting)
+    """The agent on a setting's episodes, behind the shield when it trains behind it (env.shield)."""
+    policy: NavPolicy = LearnedNavPolicy(agent, config.env)
+    return bench("sac", ShieldedPolicy(policy) if config.env.shield else policy, setting)
 
 
 def train(config: CrowdNavSACConfig, out: Path) -> dict:

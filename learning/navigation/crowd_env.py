@@ -16,6 +16,9 @@
   et al. 2021) uses it. (With gamma_s = 0.99, the learner's discount, standing still far from the goal
   earns k d (1 - gamma_s) every step: a first run learned to stand still.) k = `progress_weight`.
   Collisions and success end the episode (terminated); the scenario's time limit truncates it.
+- With shield=True the safety shield (`navigation.shield`) stands between the action and the base, as part of
+  the environment: the agent learns what its actions do behind it (`info["shielded"]`: whether this step's
+  command was replaced).
 At the end of an episode `info["metrics"]` holds the benchmark's metrics (`navigation.metrics`).
 """
 
@@ -44,6 +47,7 @@ from ari_twin.learning.navigation.episode import NavEpisode, NavState
 from ari_twin.learning.navigation.metrics import episode_metrics
 from ari_twin.learning.navigation.robots import AriBase, HolonomicRobot, Robot
 from ari_twin.learning.navigation.scenarios import make_scenario
+from ari_twin.learning.navigation.shield import shielded_command
 from ari_twin.learning.rl.sac import SAC
 from ari_twin.sim.people.pedestrians import Motion
 
@@ -77,6 +81,8 @@ class CrowdNavConfig:
     """Eq. 5.36's weights of R_g, R_c, R_s, R_a, R_v (the centre of D6.5's task family by default)."""
     d65_corrected: bool = False
     """D6.5's R_a and R_v with the text's signs instead of the printed ones (envs.social_rewards)."""
+    shield: bool = False
+    """Drive every command through the safety shield (navigation.shield), e.g. to train behind it."""
 
     def setting(self) -> BenchSetting:
         """The benchmark setting of these episodes."""
@@ -122,8 +128,12 @@ class AriCrowdNavEnv(gym.Env):
             raise ValueError(f"AriCrowdNav-v0 action must be 2 numbers, got shape {a.shape}")
         a = np.where(np.isfinite(a), a, 0.0)
         before = self._goal_distance()
-        outcome = episode.step(action_to_command(a, episode.state(), self.robot))
         c = self.config
+        command = action_to_command(a, episode.state(), self.robot)
+        shielded = False
+        if c.shield:
+            command, shielded = shielded_command(command, episode.state(), self.robot)
+        outcome = episode.step(command)
         reward = c.progress_weight * (before - c.discount * self._goal_distance())  # gamma_s Phi(s') - Phi(s)
         if c.reward == "d65":
             reward += d65_reward(episode, outcome, c.d65_weights, c.d65_corrected)
@@ -131,8 +141,9 @@ class AriCrowdNavEnv(gym.Env):
             reward += crowdnav_reward(episode, outcome)
         terminated = outcome == "success" or outcome in COLLISIONS
         truncated = outcome == "timeout"
-        info: dict = {"outcome": outcome} if outcome else {}
+        info: dict = {"shielded": shielded}
         if outcome is not None:
+            info["outcome"] = outcome
             info["metrics"] = episode_metrics(episode)
         return self._observe(), float(reward), terminated, truncated, info
 

@@ -29,15 +29,29 @@ class ShieldedPolicy:
         self.interventions = 0  # commands replaced so far
 
     def command(self, state: NavState, robot: Robot) -> np.ndarray:
-        wanted = np.asarray(self.policy.command(state, robot), float)
-        candidates = np.vstack([wanted, robot.candidate_commands(state.step_s, SHIELD_RESOLUTION)])
-        _, gaps = predicted_clearances(candidates, self.horizon_s, state, robot)
-        if gaps[0] >= self.margin_m:
-            return wanted
-        self.interventions += 1
-        clear = gaps >= self.margin_m
-        if not clear.any():
-            return candidates[int(np.argmax(gaps))]
-        span = np.maximum(np.ptp(candidates, axis=0), 1e-9)
-        distance = np.linalg.norm((candidates - wanted) / span, axis=1)
-        return candidates[int(np.argmin(np.where(clear, distance, np.inf)))]
+        command, replaced = shielded_command(
+            self.policy.command(state, robot), state, robot, self.horizon_s, self.margin_m
+        )
+        self.interventions += replaced
+        return command
+
+
+def shielded_command(
+    wanted: np.ndarray,
+    state: NavState,
+    robot: Robot,
+    horizon_s: float = SHIELD_HORIZON_S,
+    margin_m: float = SHIELD_MARGIN_M,
+) -> tuple[np.ndarray, bool]:
+    """The command (2,) the shield of the module docstring drives for the wanted one, and whether it replaced it."""
+    wanted = np.asarray(wanted, float)
+    candidates = np.vstack([wanted, robot.candidate_commands(state.step_s, SHIELD_RESOLUTION)])
+    _, gaps = predicted_clearances(candidates, horizon_s, state, robot)
+    if gaps[0] >= margin_m:
+        return wanted, False
+    clear = gaps >= margin_m
+    if not clear.any():
+        return candidates[int(np.argmax(gaps))], True
+    span = np.maximum(np.ptp(candidates, axis=0), 1e-9)
+    distance = np.linalg.norm((candidates - wanted) / span, axis=1)
+    return candidates[int(np.argmin(np.where(clear, distance, np.inf)))], True

@@ -67,7 +67,9 @@ def test_box_and_keypoint_ap_known_values():
         np.array([A, B], float), np.array([1, 2]), np.array([0.9, 0.8]), truth[0].landmarks[..., :2], np.ones((2, 18))
     )
     assert coco_ap(truth, [right], LANDMARK_NAMES, keypoints=False)["AP50"] == pytest.approx(1.0)
-    assert coco_ap(truth, [right], LANDMARK_NAMES, keypoints=True)["AP"] == pytest.approx(1.0)
+    keypoint_ap = coco_ap(truth, [right], LANDMARK_NAMES, keypoints=True)
+    assert keypoint_ap["AP"] == pytest.approx(1.0)
+    assert keypoint_ap["AP_medium"] == pytest.approx(1.0) and keypoint_ap["AP_large"] is None  # 40 x 100 px boxes
     half = FrameTracks(
         np.array([A], float), np.array([1]), np.array([0.9]), truth[0].landmarks[:1, :, :2], np.ones((1, 18))
     )

@@ -82,6 +82,23 @@ def test_a_collision_costs_a_quarter_and_discomfort_costs_before_it():
     assert all(r <= 0.0 for r in rewards) and any(-0.25 < r < 0.0 for r in rewards[:-1])
 
 
+def test_behind_the_shield_the_base_never_drives_into_a_person_in_its_way():
+    for shield in (False, True):
+        env = AriCrowdNavEnv(CrowdNavConfig(humans=1, progress_weight=0.0, shield=shield))
+        env.reset(seed=0)
+        env.episode = _make_episode(env, _scene([[0.0, 0.0]], [[0.0, 0.0]]))  # standing on the straight line
+        replaced, info, done = [], {}, False
+        while not done:
+            _, _, terminated, truncated, info = env.step(np.array([0.0, 1.0]))  # full speed ahead
+            replaced.append(info["shielded"])
+            done = terminated or truncated
+        if shield:
+            assert info["outcome"] != "collision_human" and any(replaced)
+            assert info["metrics"]["min_distance_m"] > 0.0
+        else:
+            assert info["outcome"] == "collision_human" and not any(replaced)
+
+
 def test_d65_reward_is_eq_5_36_and_pays_the_final_state_for_the_steps_left():
     weights = (0.4, 0.3, 0.1, 0.1, 0.1)
     config = CrowdNavConfig(humans=0, holonomic=True, progress_weight=0.0, reward="d65", d65_weights=weights)
