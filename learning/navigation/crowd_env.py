@@ -129,10 +129,11 @@ class AriCrowdNavEnv(gym.Env):
         a = np.where(np.isfinite(a), a, 0.0)
         before = self._goal_distance()
         c = self.config
-        command = action_to_command(a, episode.state(), self.robot)
+        state = episode.state()
+        command = action_to_command(a, state, self.robot)
         shielded = False
         if c.shield:
-            command, shielded = shielded_command(command, episode.state(), self.robot)
+            command, shielded = shielded_command(command, state, self.robot)
         outcome = episode.step(command)
         reward = c.progress_weight * (before - c.discount * self._goal_distance())  # gamma_s Phi(s') - Phi(s)
         if c.reward == "d65":
