@@ -1,6 +1,7 @@
 """`ari-twin nav-bench --policy NAME|CHECKPOINT --scenario NAME [--humans N] [--visible] [--holonomic] [--motion M]
-[--fidelity fast|physics] [--shield] --episodes N --seed S [--json OUT.json] [--video OUT.mp4]`: a navigation
-policy scored on a benchmark scenario, or its first episode on video (ARI in the MuJoCo world).
+[--fidelity fast|physics] [--shield [--shield-horizon S] [--shield-margin M] [--shield-replacement R]]
+--episodes N --seed S [--json OUT.json] [--video OUT.mp4]`: a navigation policy scored on a benchmark scenario,
+or its first episode on video (ARI in the MuJoCo world).
 
 Every policy gets the same episodes for the same --seed (paired); see `learning.navigation`.
 """
@@ -11,13 +12,14 @@ import argparse
 import math
 from pathlib import Path
 
-from ari_twin.base.argtypes import input_file, int_in, output_file
+from ari_twin.base.argtypes import float_in, input_file, int_in, output_file
 from ari_twin.base.errors import ConfigError
 from ari_twin.base.jsonio import write_json
 
 NAME = "nav-bench"
 HELP = "score a navigation policy (orca, social-force, dwa, go-to-goal) on a crowd scenario: success, collisions, ..."
 POLICIES = ("go-to-goal", "orca", "social-force", "dwa")  # learning.navigation.peers.PEERS (kept light to import)
+REPLACEMENTS = ("nearest", "dwa")  # learning.navigation.shield.REPLACEMENTS
 SCENARIOS = ("circle-crossing", "square-crossing", "room", "corridor", "doorway", "frontal-approach", "group-join")
 TABLE = (
     ("success_rate", "success", ".3f"),
@@ -68,7 +70,25 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--shield",
         action="store_true",
-        help="drive the policy behind the safety shield (learning.navigation.shield): 1 s look-ahead, 0.1 m margin",
+        help="drive the policy behind the safety shield (learning.navigation.shield)",
+    )
+    parser.add_argument(
+        "--shield-horizon",
+        type=float_in(0.0, 60.0, low_open=True),
+        default=None,
+        help="with --shield: its look-ahead [s] (default: learning.navigation.shield.SHIELD_HORIZON_S)",
+    )
+    parser.add_argument(
+        "--shield-margin",
+        type=float_in(0.0, 5.0),
+        default=None,
+        help="with --shield: its margin to people and walls [m] (default: ...shield.SHIELD_MARGIN_M)",
+    )
+    parser.add_argument(
+        "--shield-replacement",
+        choices=REPLACEMENTS,
+        default=None,
+        help="with --shield: the clear command it drives instead, nearest the policy's or the dynamic window's best",
     )
     parser.add_argument("--json", type=output_file(".json"), default=None, help="write the scores to this .json")
     parser.add_argument(
@@ -83,6 +103,9 @@ def run(args: argparse.Namespace) -> int:
     from ari_twin.learning.navigation.peers import NavPolicy, make_peer
     from ari_twin.learning.navigation.shield import ShieldedPolicy
 
+    tuning = {"horizon_s": args.shield_horizon, "margin_m": args.shield_margin, "replacement": args.shield_replacement}
+    if not args.shield and any(v is not None for v in tuning.values()):
+        raise ConfigError("--shield-horizon, --shield-margin and --shield-replacement set the shield: give --shield")
     policy: NavPolicy
     if isinstance(args.policy, Path):
         learned = LearnedNavPolicy.load(args.policy)
@@ -93,7 +116,8 @@ def run(args: argparse.Namespace) -> int:
     else:
         policy, name = make_peer(args.policy), args.policy
     if args.shield:
-        policy, name = ShieldedPolicy(policy), f"{name}+shield"
+        shield = ShieldedPolicy(policy, **{k: v for k, v in tuning.items() if v is not None})
+        policy, name = shield, f"{name}+shield"
 
     setting = BenchSetting(
         scenario=args.scenario,

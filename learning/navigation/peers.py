@@ -107,20 +107,25 @@ class DynamicWindow:
         window = robot.candidate_commands(state.step_s, DWA_RESOLUTION)
         straight = robot.command_from_velocity(goal_velocity(state, state.step_s))
         candidates = np.vstack([window, straight])  # (K, 2)
-        dt = state.step_s
         paths, clearance = predicted_clearances(candidates, DWA_HORIZON_S, state, robot)
-        here = robot.disc_centre(state.robot_pose)
-        progress = row_norms(state.goal - here) - row_norms(state.goal - paths[:, -1])
-        speed = row_norms(paths[:, 0] - here) / dt
-        score = (
-            DWA_WEIGHTS["progress"] * progress
-            + DWA_WEIGHTS["clearance"] * np.minimum(clearance, DWA_CLEARANCE_CAP_M)
-            + DWA_WEIGHTS["speed"] * speed
-        )
         safe = clearance >= 0.0
         if not safe.any():
             return candidates[int(np.argmax(clearance))]
+        score = dwa_scores(paths, clearance, state, robot)
         return candidates[int(np.argmax(np.where(safe, score, -np.inf)))]
+
+
+def dwa_scores(paths: np.ndarray, clearance: np.ndarray, state: NavState, robot: Robot) -> np.ndarray:
+    """The dynamic window's score (K,) of candidate paths (K, T, 2) with their least gaps (K,) [m]: progress
+    toward the goal by the path's end [m], the gap (capped) and the first step's speed [m/s], weighted."""
+    here = robot.disc_centre(state.robot_pose)
+    progress = row_norms(state.goal - here) - row_norms(state.goal - paths[:, -1])
+    speed = row_norms(paths[:, 0] - here) / state.step_s
+    return (
+        DWA_WEIGHTS["progress"] * progress
+        + DWA_WEIGHTS["clearance"] * np.minimum(clearance, DWA_CLEARANCE_CAP_M)
+        + DWA_WEIGHTS["speed"] * speed
+    )
 
 
 def predicted_clearances(

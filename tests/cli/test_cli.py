@@ -165,9 +165,23 @@ def test_nav_bench_drives_a_policy_behind_the_shield(tmp_path, capsys):
     assert shielded["collision_rate"] < plain["collision_rate"] == 1.0  # blind people run into a straight line
 
 
+def test_nav_bench_takes_the_shields_look_ahead_and_margin_only_with_the_shield(tmp_path, capsys):
+    args = ["nav-bench", "--policy", "go-to-goal", "--scenario", "circle-crossing", "--episodes", "2"]
+    assert main([*args, "--shield-margin", "0.2"]) == 2
+    assert "--shield-replacement set the shield: give --shield" in capsys.readouterr().err
+    assert main([*args, "--shield", "--shield-horizon", "0"]) == 2  # a look-ahead must be > 0
+    assert "--shield-horizon" in capsys.readouterr().err
+    out = tmp_path / "tuned.json"
+    tuned = ["--shield", "--shield-horizon", "2", "--shield-margin", "0.2", "--shield-replacement", "dwa"]
+    assert main([*args, *tuned, "--json", str(out)]) == 0
+    assert json.loads(out.read_text())["policy"] == "go-to-goal+shield"
+
+
 def test_nav_bench_lists_every_peer_and_scenario_of_the_library():
     from ari_twin.cli import nav_bench
     from ari_twin.learning.navigation.peers import PEERS
     from ari_twin.learning.navigation.scenarios import BUILDERS
+    from ari_twin.learning.navigation.shield import REPLACEMENTS
 
     assert tuple(PEERS) == nav_bench.POLICIES and tuple(BUILDERS) == nav_bench.SCENARIOS
+    assert REPLACEMENTS == nav_bench.REPLACEMENTS
