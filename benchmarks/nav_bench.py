@@ -1,7 +1,9 @@
-"""`nav-bench`'s speed: 500 circle-crossing episodes with 5 people (CrowdNav's test set size) per peer policy,
-on ARI's base at the fast fidelity, in one process (issue target: <= 10 minutes on 2 cores).
+"""`nav-bench`'s speed: 500 circle-crossing episodes with 5 people (CrowdNav's test set size) per peer policy and
+for the committed learned policy, bare and behind the safety shield, on ARI's base at the fast fidelity, in one
+process (issue target: <= 10 minutes on 2 cores).
 
-Run: `.venv/bin/python -m benchmarks.nav_bench [EPISODES]`.
+Run: `.venv/bin/python -m benchmarks.nav_bench [EPISODES] [POLICY ...]` (POLICY: a peer, sac or sac+shield;
+default all).
 """
 
 from __future__ import annotations
@@ -12,17 +14,20 @@ import ari_twin  # noqa: F401  (first: it sets the off-screen GL default before 
 import sys
 import time
 
+from ari_twin.learning.experiments.social_nav_bench import LEARNED, make_policy
 from ari_twin.learning.navigation.bench import BenchSetting, bench
-from ari_twin.learning.navigation.peers import PEERS, make_peer
+from ari_twin.learning.navigation.peers import PEERS
 
 
 def main() -> None:
-    """Time each peer over the episodes; print episodes/s and the wall time of the whole set."""
-    episodes = int(sys.argv[1]) if len(sys.argv) > 1 and __name__ == "__main__" else 500
+    """Time each policy over the episodes; print episodes/s and the wall time of the whole set."""
+    arguments = sys.argv[1:] if __name__ == "__main__" else []
+    episodes = int(arguments[0]) if arguments else 500
+    names = arguments[1:] or [*PEERS, *LEARNED]
     setting = BenchSetting(scenario="circle-crossing", humans=5, episodes=episodes, seed=0)
-    for name in PEERS:
+    for name in names:
         start = time.perf_counter()
-        result = bench(name, make_peer(name), setting)
+        result = bench(name, make_policy(name), setting)
         seconds = time.perf_counter() - start
         steps = sum(round(m["duration_s"] / 0.25) for m in result["per_episode"])
         print(
