@@ -98,13 +98,14 @@ def main() -> None:
     for workers in (1, 2):
         rate = generation_rate(args.sequences, args.seconds, workers)
         print(f"| dataset generation, fisheye, {workers} worker(s) | {rate:.1f} frames/s |")
-    for threads in (1, 2):
-        for fused in (False, True):
-            kind = "BatchNorm folded, channels-last" if fused else "as trained"
-            milliseconds = forward_ms("light", threads, fused)
-            print(f"| light network forward 800x448, {kind}, {threads} thread(s) | {milliseconds:.0f} ms |")
-    step = training_step_ms("light", 8, (224, 384), 2)
-    print(f"| light network training step, batch 8 of 224x384, 2 threads | {step:.0f} ms |")
+    for preset in ("light", "light-pose"):
+        for threads in (1, 2):
+            for fused in (False, True):
+                kind = "BatchNorm folded, channels-last" if fused else "as trained"
+                milliseconds = forward_ms(preset, threads, fused)
+                print(f"| {preset} network forward 800x448, {kind}, {threads} thread(s) | {milliseconds:.0f} ms |")
+        step = training_step_ms(preset, 8, (224, 384), 2)
+        print(f"| {preset} network training step, batch 8 of 224x384, 2 threads | {step:.0f} ms |")
     print(
         f"| committed network + tracker, 800x448 fisheye frames, 2 threads | {detect_and_track_rate():.1f} frames/s |"
     )

@@ -36,7 +36,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "--init",
         type=input_file(".pt"),
         default=None,
-        help="start from this network (e.g. the committed one) to fine-tune",
+        help="start from this network (e.g. the committed one); its encoder must be --network's, heads of another "
+        "shape start afresh",
     )
     parser.add_argument("--embedding", type=int_in(8, 1024), default=128, help="re-ID embedding size (128; 512)")
     parser.add_argument("--steps", type=int_in(1, 10_000_000), default=5000)

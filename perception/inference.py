@@ -2,8 +2,9 @@
 
 Frames are zero-padded on the right and bottom to multiples of 32 (800 x 448 needs none; the head
 camera's 597 x 448 gets 11 columns), so coordinates need no rescaling. The default network is the
-committed light model, `perception/weights/fairmot_light.pt`; `fairmot_light_head.pt` is the same fine-tuned
-on head-camera frames (results/perception/README.md).
+committed "light-pose" model, `perception/weights/fairmot_light_pose.pt`, fine-tuned from the first light model
+`fairmot_light.pt` (kept: the head-camera network `fairmot_light_head.pt` was fine-tuned from it); see
+results/perception/README.md.
 """
 
 from __future__ import annotations
@@ -19,7 +20,7 @@ from ari_twin.perception.losses import gather
 from ari_twin.perception.network import STRIDE, FairMOTNet, fused_for_inference
 from ari_twin.perception.train import load_network
 
-DEFAULT_WEIGHTS = Path(__file__).resolve().parent / "weights" / "fairmot_light.pt"
+DEFAULT_WEIGHTS = Path(__file__).resolve().parent / "weights" / "fairmot_light_pose.pt"
 HEAD_CAMERA_WEIGHTS = DEFAULT_WEIGHTS.with_name("fairmot_light_head.pt")  # fine-tuned on the head camera's frames
 
 

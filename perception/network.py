@@ -4,15 +4,18 @@ An encoder of ResNet basic blocks (stem to stride 4, stages at strides 4, 8, 16,
 iterative up-fusion back to stride 4 (each deeper map upsampled, projected and summed into the
 shallower one, then refined), and heads on the stride-4 map, a 1x1 convolution each over one of three
 3x3 trunks (detection, identity, pose; FairMOT gives every head its own trunk, which costs the CPU
-model twice its encoder):
+model twice its encoder; the pose trunk may be wider and deeper than the others):
 
     heatmap (1)      person centres, sigmoid            box (4)       distances to left, top, right, bottom [px/4]
     offset (2)       sub-cell centre offset             embedding (E) re-identification, L2-normalised later
-    landmarks (18)   keypoint heatmaps, sigmoid         landmark_offset (2)  sub-cell keypoint offset
-    joints (36)      keypoints relative to the centre [px/4], (x, y) per landmark
+    landmarks (18)   keypoint heatmaps, sigmoid         landmark_offset (2)  sub-cell keypoint offset, shared
+    joints (36)      keypoints relative to the centre             by the landmarks (CenterNet), or (36) one
+                     [px/4], (x, y) per landmark                  (x, y) per landmark
 
-Sizes are named presets: "light" (the CPU model), "resnet18" and "resnet34" (the encoders' standard
-widths and depths). Inputs are RGB float in [0, 1], (B, 3, H, W) with H and W multiples of 32.
+Sizes are named presets: "light" (the CPU model), "light-pose" (the same with a pose trunk of two 64-wide
+layers and an offset per landmark: a small person's face puts several landmarks in one cell, where one
+shared offset cannot serve them all), "resnet18" and "resnet34" (the encoders' standard widths and depths).
+Inputs are RGB float in [0, 1], (B, 3, H, W) with H and W multiples of 32.
 """
 
 from __future__ import annotations
@@ -33,35 +36,45 @@ STD = (0.289, 0.274, 0.278)
 
 @dataclass(frozen=True)
 class NetworkConfig:
-    """Encoder widths and blocks per stage, fused width, head width, re-ID embedding size."""
+    """Encoder widths and blocks per stage, fused width, head width, re-ID embedding size; the pose trunk's
+    width and 3x3 layers, and whether each landmark has its own sub-cell offset."""
 
     widths: tuple[int, int, int, int] = (24, 48, 96, 192)
     blocks: tuple[int, int, int, int] = (1, 2, 2, 1)
     fused: int = 32
     head: int = 32
     embedding: int = 128
+    pose_head: int = 32
+    pose_layers: int = 1
+    offset_per_landmark: bool = False
 
     def validate(self) -> None:
         """Raise ConfigError naming the bad field."""
         if len(self.widths) != 4 or len(self.blocks) != 4 or min(*self.widths, *self.blocks) < 1:
             raise ConfigError(f"widths and blocks must be 4 positive numbers each, got {self.widths} and {self.blocks}")
-        if min(self.fused, self.head, self.embedding) < 1:
+        if min(self.fused, self.head, self.embedding, self.pose_head, self.pose_layers) < 1:
             raise ConfigError(
-                f"fused, head and embedding must be >= 1, got {self.fused}, {self.head}, {self.embedding}"
+                f"fused, head, embedding, pose_head and pose_layers must be >= 1, got {self.fused}, {self.head}, "
+                f"{self.embedding}, {self.pose_head}, {self.pose_layers}"
             )
+
+    def outputs(self, trunk: str) -> dict[str, int]:
+        """The heads over one trunk: name -> output channels."""
+        if trunk == "identity":
+            return {"embedding": self.embedding}
+        if trunk == "pose":
+            offset = 2 * LANDMARKS if self.offset_per_landmark else 2
+            return {"landmarks": LANDMARKS, "landmark_offset": offset, "joints": 2 * LANDMARKS}
+        return {"heatmap": 1, "box": 4, "offset": 2}
 
 
 PRESETS = {
     "light": NetworkConfig(),
+    "light-pose": NetworkConfig(pose_head=64, pose_layers=2, offset_per_landmark=True),
     "resnet18": NetworkConfig(widths=(64, 128, 256, 512), blocks=(2, 2, 2, 2), fused=64, head=256),
     "resnet34": NetworkConfig(widths=(64, 128, 256, 512), blocks=(3, 4, 6, 3), fused=64, head=256),
 }
-# Outputs per trunk: name -> channels ("embedding" takes NetworkConfig.embedding).
-TRUNKS = {
-    "detection": {"heatmap": 1, "box": 4, "offset": 2},
-    "identity": {"embedding": 0},
-    "pose": {"landmarks": LANDMARKS, "landmark_offset": 2, "joints": 2 * LANDMARKS},
-}
+TRUNKS = ("detection", "identity", "pose")
 HEATMAP_PRIOR = -2.19  # sigmoid(-2.19) = 0.1: CenterNet's bias for heatmap heads
 
 
@@ -126,19 +139,25 @@ class FairMOTNet(nn.Module):
             cin = width
         self.stages = nn.ModuleList(stages)
         self.fusion = UpFusion(w, self.config.fused)
+        c = self.config
+        shape = {"detection": (c.head, 1), "identity": (c.head, 1), "pose": (c.pose_head, c.pose_layers)}
         self.trunks = nn.ModuleDict(
             {
                 trunk: nn.Sequential(
-                    nn.Conv2d(self.config.fused, self.config.head, 3, padding=1), nn.ReLU(inplace=True)
+                    *(
+                        layer
+                        for k in range(layers)
+                        for layer in (nn.Conv2d(c.fused if k == 0 else width, width, 3, padding=1), nn.ReLU(True))
+                    )
                 )
-                for trunk in TRUNKS
+                for trunk, (width, layers) in shape.items()
             }
         )
         self.heads = nn.ModuleDict(
             {
-                name: nn.Conv2d(self.config.head, channels or self.config.embedding, 1)
-                for outputs in TRUNKS.values()
-                for name, channels in outputs.items()
+                name: nn.Conv2d(shape[trunk][0], channels, 1)
+                for trunk in TRUNKS
+                for name, channels in c.outputs(trunk).items()
             }
         )
         for name in ("heatmap", "landmarks"):
@@ -157,9 +176,9 @@ class FairMOTNet(nn.Module):
             features.append(x)
         fused = self.fusion(features)
         out = {}
-        for trunk, outputs in TRUNKS.items():
+        for trunk in TRUNKS:
             shared = self.trunks[trunk](fused)
-            out.update({name: self.heads[name](shared) for name in outputs})
+            out.update({name: self.heads[name](shared) for name in self.config.outputs(trunk)})
         return out
 
 

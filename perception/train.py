@@ -41,7 +41,7 @@ class TrainConfig:
     dataset: str
     camera: str = "fisheye"  # which of the dataset's cameras (perception.dataset_plan.CAMERAS)
     network: str = "light"
-    initial_weights: str | None = None  # a network of the same preset to start from (fine-tuning), else scratch
+    initial_weights: str | None = None  # a network with the preset's encoder to start from (fine-tuning), else scratch
     embedding: int = 128
     crop: tuple[int, int] = (224, 384)
     batch: int = 8
@@ -76,9 +76,14 @@ class TrainConfig:
         return dataclasses.replace(PRESETS[self.network], embedding=self.embedding)
 
 
+# Network options added after the first checkpoints were written, with the values those checkpoints have.
+LATER_OPTIONS = {"pose_head": 32, "pose_layers": 1, "offset_per_landmark": False}
+
+
 def checkpoint_shape(config: NetworkConfig) -> list[int]:
     """The sizes a network checkpoint is checked against."""
-    return [*config.widths, *config.blocks, config.fused, config.head, config.embedding]
+    later = [int(getattr(config, name)) for name in LATER_OPTIONS]
+    return [*config.widths, *config.blocks, config.fused, config.head, config.embedding, *later]
 
 
 def save_network(path: Path, net: FairMOTNet, extra: dict | None = None) -> Path:
@@ -103,10 +108,16 @@ def load_network(path: Path | str) -> FairMOTNet:
             fused=int(saved["fused"]),
             head=int(saved["head"]),
             embedding=int(saved["embedding"]),
+            pose_head=int(saved.get("pose_head", LATER_OPTIONS["pose_head"])),
+            pose_layers=int(saved.get("pose_layers", LATER_OPTIONS["pose_layers"])),
+            offset_per_landmark=bool(saved.get("offset_per_landmark", LATER_OPTIONS["offset_per_landmark"])),
         )
     except (KeyError, TypeError, ValueError) as err:
         raise CheckpointError(f"{path}: bad network configuration ({err})") from err
-    if checkpoint_shape(config) != state["shape"]:
+    shape = list(state["shape"])
+    if len(shape) == len(checkpoint_shape(config)) - len(LATER_OPTIONS):  # written before those options
+        shape += [int(v) for v in LATER_OPTIONS.values()]
+    if checkpoint_shape(config) != shape:
         raise CheckpointError(f"{path}: its shape {state['shape']} does not match its configuration")
     net = FairMOTNet(config)
     weights = {k: v.float() if v.is_floating_point() else v for k, v in state["network"].items()}
@@ -134,17 +145,20 @@ def _claim(out: Path, config: TrainConfig) -> None:
     write_json(path, settings)
 
 
-def _initial_network(config: TrainConfig) -> FairMOTNet | None:
-    """The network to start from (`initial_weights`), checked against the run's preset; None: from scratch."""
+def _initial_weights(config: TrainConfig) -> dict[str, torch.Tensor] | None:
+    """The tensors of `initial_weights` that the run's network has under the same name and shape (a head of
+    another shape starts afresh); ConfigError unless its encoder and fusion match. None: from scratch."""
     if config.initial_weights is None:
         return None
-    net = load_network(config.initial_weights)
-    if checkpoint_shape(net.config) != checkpoint_shape(config.network_config()):
+    start, wanted = load_network(config.initial_weights), config.network_config()
+    encoder = ("widths", "blocks", "fused")
+    if any(getattr(start.config, name) != getattr(wanted, name) for name in encoder):
         raise ConfigError(
-            f"initial_weights: {config.initial_weights} is not a '{config.network}' network with embedding "
-            f"{config.embedding} (shape {checkpoint_shape(net.config)})"
+            f"initial_weights: {config.initial_weights} does not have the encoder of a '{config.network}' network "
+            f"(widths, blocks, fused: {start.config.widths}, {start.config.blocks}, {start.config.fused})"
         )
-    return net
+    shapes = {name: value.shape for name, value in FairMOTNet(wanted).state_dict().items()}
+    return {name: value for name, value in start.state_dict().items() if shapes.get(name) == value.shape}
 
 
 def _validation_batches(dataset: Path, camera: str, frames: int) -> list[tuple[torch.Tensor, dict[str, torch.Tensor]]]:
@@ -171,15 +185,17 @@ def train(config: TrainConfig, out: Path, progress: bool = True) -> dict:
     dataset = Path(config.dataset)
     train_sequences = [read_sequence(f) for f in sequence_folders(dataset, "train", config.camera)]
     validation = _validation_batches(dataset, config.camera, VALIDATION_FRAMES)
-    initial = _initial_network(config)
+    initial = _initial_weights(config)
     _claim(out, config)
     torch.manual_seed(config.seed)
     torch.set_num_threads(config.threads)
     device = torch.device(config.device)
     crops = TrainingCrops(train_sequences, config.crop, config.seed)
     net = FairMOTNet(config.network_config()).to(device)
+    fresh = []
     if initial is not None:
-        net.load_state_dict(initial.state_dict())
+        fresh = sorted({name.rsplit(".", 1)[0] for name in net.state_dict() if name not in initial})
+        net.load_state_dict(initial, strict=False)
     loss_fn = FairMOTLoss(crops.identities, config.embedding).to(device)
     optimiser = torch.optim.Adam([*net.parameters(), *loss_fn.parameters()], lr=config.learning_rate)
     step, best, history = 0, math.inf, []
@@ -246,6 +262,7 @@ def train(config: TrainConfig, out: Path, progress: bool = True) -> dict:
     summary = {
         "config": dataclasses.asdict(config),
         "identities": crops.identities,
+        "fresh_from_initial_weights": fresh,  # layers that `initial_weights` had in another shape
         "frames": len(crops),
         "history": history,
     }

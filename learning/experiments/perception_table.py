@@ -1,9 +1,10 @@
 """The perception table (issue 13): our network + tracker beside every reference, on a dataset's test split.
 
 Run: `python -m ari_twin.learning.experiments.perception_table --dataset data/twin_fisheye
-[--weights W] [--out results/perception]`. Rows, all on the same frames:
+[--weights W] [--earlier-weights W0] [--out results/perception]`. Rows, all on the same frames:
 - ours (detection + re-ID + landmarks, JDE / FairMOT tracker); ours with IoU-only association;
-  ground-truth boxes with our tracker (association upper bound);
+  ground-truth boxes with our tracker (association upper bound); with --earlier-weights, another network of
+  ours (e.g. the one committed before) with the same tracker, its keypoint OKS AP paired with ours per sequence;
 - COCO SSD-MobileNetV2 trained on real photographs, on the raw fisheye and on a 120-degree pinhole view
   undistorted from it, with the IoU-only tracker (it has no embeddings);
 - MoveNet Lightning against ours on the frames with exactly one counted person (keypoint OKS AP).
@@ -96,6 +97,16 @@ def movenet_rows(runs: list[SequenceRun], detector) -> dict:
     }
 
 
+def keypoint_ap_paired(runs: list[SequenceRun], earlier: list[SequenceRun]) -> dict:
+    """Keypoint OKS AP of ours and of another network per sequence with someone to count, paired."""
+    values: dict[str, list[float]] = {"ours": [], "earlier": []}
+    for run, other in zip(runs, earlier):
+        if any(f.counted.any() for f in run.truth):
+            for name, found in (("ours", run.detections), ("earlier", other.detections)):
+                values[name].append(coco_ap(run.truth, as_outputs(found), LANDMARK_NAMES, keypoints=True)["AP"])
+    return {**values, "ours vs earlier": paired_comparison(np.array(values["ours"]), np.array(values["earlier"]))}
+
+
 def paired_tests(runs: list[SequenceRun], rows_frames: dict[str, tuple[dict, TrackerConfig]]) -> dict:
     """Ours minus each other row, per sequence with someone to count (MOTA and HOTA are undefined or
     degenerate on a sequence without), for each paired metric; Holm over rows per metric."""
@@ -144,6 +155,7 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--dataset", type=Path, required=True)
     parser.add_argument("--split", default="test")
     parser.add_argument("--weights", type=Path, default=None)
+    parser.add_argument("--earlier-weights", type=Path, default=None, help="another network of ours to compare with")
     parser.add_argument("--out", type=Path, default=Path("results/perception"))
     args = parser.parse_args(argv)
     start = time.perf_counter()
@@ -161,6 +173,17 @@ def main(argv: list[str] | None = None) -> None:
         "ours, IoU only": ({r.name: r.detections for r in runs}, IOU_ONLY),
         "ground-truth boxes + our tracker": ({r.name: truth_detections(r) for r in runs}, TrackerConfig()),
     }
+    keypoints_paired = None
+    if args.earlier_weights is not None:
+        earlier_runs = network_runs(args.dataset, args.split, args.earlier_weights)
+        earlier = report_from_runs(earlier_runs)
+        name = f"ours, earlier network ({args.earlier_weights.name})"
+        rows[name] = {
+            "tracking": earlier["tracking"]["ours"],
+            **{k: earlier[k] for k in ("detection", "keypoints", "breakdown", "frames_per_s")},
+        }
+        compared[name] = ({r.name: r.detections for r in earlier_runs}, TrackerConfig())
+        keypoints_paired = keypoint_ap_paired(runs, earlier_runs)
     notes = []
     try:
         from ari_twin.perception.baselines import MoveNetLightning, SSDMobileNet
@@ -181,6 +204,7 @@ def main(argv: list[str] | None = None) -> None:
         "rows": rows,
         "single_person_keypoints": pose,
         "paired_over_sequences": paired_tests(runs, compared),
+        "keypoint_ap_paired_with_earlier": keypoints_paired,
         "notes": notes,
         "wall_s": round(time.perf_counter() - start, 1),
     }

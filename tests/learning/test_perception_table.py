@@ -36,6 +36,24 @@ def test_the_table_has_our_rows_the_references_and_paired_tests(tmp_path):
     assert (out / "table.md").read_text().startswith("| method | HOTA |")
 
 
+def test_an_earlier_network_gets_a_row_and_its_keypoint_ap_is_paired_with_ours(tmp_path):
+    root = write_dataset(tmp_path / "data", frames=3, splits=("test", "test"))
+    torch.manual_seed(0)
+    net = FairMOTNet(NetworkConfig(widths=(8, 8, 8, 8), blocks=(1, 1, 1, 1), fused=8, head=8, embedding=8))
+    weights = save_network(tmp_path / "net.pt", net)
+    earlier = save_network(tmp_path / "same.pt", net)  # the same network: every paired difference is zero
+    out = tmp_path / "out"
+    argv = ["--dataset", str(root), "--weights", str(weights), "--earlier-weights", str(earlier), "--out", str(out)]
+    perception_table.main(argv)
+    report = json.loads((out / "metrics.json").read_text())
+    row = report["rows"]["ours, earlier network (same.pt)"]
+    assert row["tracking"] == report["rows"]["ours"]["tracking"]
+    paired = report["keypoint_ap_paired_with_earlier"]
+    assert len(paired["ours"]) == 2 and paired["ours"] == paired["earlier"]
+    assert paired["ours vs earlier"]["mean_difference"] == 0.0
+    assert "ours vs ours, earlier network (same.pt)" in report["paired_over_sequences"]["IDF1"]
+
+
 def test_single_person_frames_need_one_counted_person(tmp_path):
     root = write_dataset(tmp_path / "data", frames=2, people=1)
     sequence = read_sequence(sequence_folders(root, "test")[0])

@@ -13,7 +13,7 @@ from ari_twin.perception.network import LANDMARKS, PRESETS, FairMOTNet, NetworkC
 from ari_twin.perception.targets import build_targets, draw_gaussian, gaussian_radius
 
 
-@pytest.mark.parametrize("preset", ["light", "resnet18", "resnet34"])
+@pytest.mark.parametrize("preset", ["light", "light-pose", "resnet18", "resnet34"])
 def test_every_preset_maps_an_image_to_stride_4_heads(preset):
     net = FairMOTNet(PRESETS[preset]).eval()
     with torch.no_grad():
@@ -24,7 +24,7 @@ def test_every_preset_maps_an_image_to_stride_4_heads(preset):
         "offset": 2,
         "embedding": 128,
         "landmarks": 18,
-        "landmark_offset": 2,
+        "landmark_offset": 36 if preset == "light-pose" else 2,
         "joints": 36,
     }
     assert {k: tuple(v.shape) for k, v in out.items()} == {k: (1, c, 16, 24) for k, c in channels.items()}
@@ -36,6 +36,15 @@ def test_bad_images_and_configs_are_refused():
         FairMOTNet()(torch.rand(1, 3, 50, 96))
     with pytest.raises(ConfigError, match="widths and blocks must be 4 positive"):
         FairMOTNet(NetworkConfig(blocks=(1, 0, 1, 1)))
+    with pytest.raises(ConfigError, match="pose_layers must be >= 1"):
+        FairMOTNet(NetworkConfig(pose_layers=0))
+
+
+def test_the_pose_trunk_takes_its_own_width_and_depth():
+    net = FairMOTNet(NetworkConfig(pose_head=20, pose_layers=3))
+    convs = [m for m in net.trunks["pose"] if isinstance(m, torch.nn.Conv2d)]
+    assert [(c.in_channels, c.out_channels) for c in convs] == [(32, 20), (20, 20), (20, 20)]
+    assert net.heads["landmarks"].in_channels == 20 and net.heads["heatmap"].in_channels == 32
 
 
 def test_gaussian_radius_and_painting_known_values():
@@ -86,8 +95,9 @@ def test_focal_loss_is_small_for_a_right_map_and_ignores_masked_negatives():
     assert focal_loss(wrong, target) > 1.0 and focal_loss(wrong, target, ignore) < 1e-3
 
 
-def _perfect_outputs(t, shape: tuple[int, int]) -> dict[str, torch.Tensor]:
-    """Network maps that say exactly what the targets say."""
+def _perfect_outputs(t, shape: tuple[int, int], per_landmark: bool = False) -> dict[str, torch.Tensor]:
+    """Network maps that say exactly what the targets say (a landmark offset map shared, or one per landmark;
+    a shared map holds the last landmark's offset where several share a cell)."""
     h, w = shape[0] // 4, shape[1] // 4
     out = {
         "heatmap": torch.full((1, 1, h, w), -9.0),
@@ -96,7 +106,7 @@ def _perfect_outputs(t, shape: tuple[int, int]) -> dict[str, torch.Tensor]:
         "embedding": torch.zeros(1, 8, h * w),
         "joints": torch.zeros(1, 36, h * w),
         "landmarks": torch.full((1, LANDMARKS, h * w), -9.0),
-        "landmark_offset": torch.zeros(1, 2, h * w),
+        "landmark_offset": torch.zeros(1, 2 * LANDMARKS if per_landmark else 2, h * w),
     }
     for k in np.flatnonzero(t.mask):
         cell = t.index[k]
@@ -109,7 +119,8 @@ def _perfect_outputs(t, shape: tuple[int, int]) -> dict[str, torch.Tensor]:
             n = k * LANDMARKS + j
             if t.landmark_mask[n]:
                 out["landmarks"][0, j, t.landmark_index[n]] = 9.0
-                out["landmark_offset"][0, :, t.landmark_index[n]] = torch.from_numpy(t.landmark_offset[n])
+                channels = slice(2 * j, 2 * j + 2) if per_landmark else slice(0, 2)
+                out["landmark_offset"][0, channels, t.landmark_index[n]] = torch.from_numpy(t.landmark_offset[n])
     return {k: v.view(1, v.shape[1], h, w) for k, v in out.items()}
 
 
@@ -126,6 +137,26 @@ def test_decoding_perfect_maps_gives_back_the_boxes_and_landmarks():
     in_crop = visible & (marks[..., 1] < 64)  # the first person's feet are below the crop: regressed, score 0
     assert (found.landmark_scores[order][in_crop] > 0.9).all() and (found.landmark_scores[order][~in_crop] == 0).all()
     np.testing.assert_allclose(np.linalg.norm(found.embeddings, axis=1), 1.0, atol=1e-6)
+
+
+def test_an_offset_per_landmark_places_landmarks_that_share_a_cell_where_one_shared_offset_cannot():
+    boxes = np.array([[20.0, 8.0, 44.0, 60.0]], np.float32)
+    marks = _person(*boxes[0])[None]
+    marks[0, :5, :2] = [[30.2, 12.3], [29.1, 13.6], [31.7, 13.4], [28.4, 14.9], [31.5, 15.5]]  # a face in one cell
+    t = build_targets((64, 96), boxes, np.array([0]), marks, np.array([False]))
+    assert len({int(t.landmark_index[j]) for j in range(5)}) == 1
+    targets = {k: torch.from_numpy(v)[None] for k, v in t.as_dict().items()}
+    loss = FairMOTLoss(identities=2, embedding=8)
+    face = t.landmark_offset[:5]
+    shared_error = np.abs(face - face[-1]).sum() / (2 * t.landmark_mask.sum())  # the shared map holds the last one's
+    errors = {}
+    for per_landmark in (False, True):
+        out = _perfect_outputs(t, (64, 96), per_landmark)
+        (found,) = decode(out)
+        errors[per_landmark] = np.abs(found.landmarks[0, :5] - marks[0, :5, :2]).max()
+        expected = 0.0 if per_landmark else shared_error
+        assert loss(out, targets)[1]["landmark_offset"] == pytest.approx(expected, abs=1e-6)
+    assert errors[True] < 1e-4 < 1.0 < errors[False]
 
 
 def test_the_loss_falls_with_training_on_one_crop():

@@ -8,10 +8,10 @@ import numpy as np
 import torch
 
 from ari_twin.cli.main import main
-from ari_twin.perception.inference import DEFAULT_WEIGHTS, Perceiver
+from ari_twin.perception.inference import DEFAULT_WEIGHTS, HEAD_CAMERA_WEIGHTS, Perceiver
 from ari_twin.perception.mot_data import read_image, read_sequence, sequence_folders
-from ari_twin.perception.network import FairMOTNet, NetworkConfig
-from ari_twin.perception.train import save_network
+from ari_twin.perception.network import PRESETS, FairMOTNet, NetworkConfig
+from ari_twin.perception.train import load_network, save_network
 from ari_twin.sim.video import write_video
 from tests.perception.synthetic_mot import write_dataset
 
@@ -53,3 +53,9 @@ def test_the_committed_network_loads_and_finds_nobody_in_an_empty_room():
     wall = np.full((448, 800, 3), 200, np.uint8)
     found = perceiver.detect(wall)
     assert len(found) == 0 and found.embeddings.shape == (0, 128)
+
+
+def test_the_committed_networks_are_the_light_pose_one_and_the_first_light_one_it_was_tuned_from():
+    assert load_network(DEFAULT_WEIGHTS).config == PRESETS["light-pose"]
+    first = load_network(DEFAULT_WEIGHTS.with_name("fairmot_light.pt"))  # written before the pose-trunk options
+    assert first.config == PRESETS["light"] and load_network(HEAD_CAMERA_WEIGHTS).config == PRESETS["light"]

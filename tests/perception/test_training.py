@@ -10,7 +10,7 @@ import torch
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from ari_twin.base.checkpoint import CheckpointError
+from ari_twin.base.checkpoint import CheckpointError, read_checkpoint, save_checkpoint
 from ari_twin.base.errors import ConfigError
 from ari_twin.perception.mot_data import (
     FLIP_PERMUTATION,
@@ -91,7 +91,7 @@ def test_a_run_checkpoints_resumes_and_refuses_another_configuration(synthetic, 
         train(TrainConfig(dataset=str(synthetic), steps=3, seed=1, **SMALL_RUN), out, progress=False)
 
 
-def test_fine_tuning_starts_from_the_given_network_and_refuses_another_preset(synthetic, tmp_path):
+def test_fine_tuning_starts_from_the_given_network_and_refuses_another_encoder(synthetic, tmp_path):
     first = tmp_path / "first"
     train(TrainConfig(dataset=str(synthetic), steps=2, seed=1, **SMALL_RUN), first, progress=False)  # another init
     start = load_network(first / "best.pt").state_dict()
@@ -107,8 +107,52 @@ def test_fine_tuning_starts_from_the_given_network_and_refuses_another_preset(sy
     weights = [k for k, v in start.items() if v.is_floating_point() and "running" not in k]
     assert all(torch.allclose(tuned[k], start[k], atol=1e-3) for k in weights)
     assert not all(torch.allclose(fresh[k], start[k], atol=1e-3) for k in weights)
-    with pytest.raises(ConfigError, match="is not a 'light' network"):
-        train(TrainConfig(dataset=str(synthetic), initial_weights=str(first / "best.pt")), tmp_path / "x", False)
+    with pytest.raises(ConfigError, match="does not have the encoder of a 'resnet18' network"):
+        train(
+            TrainConfig(dataset=str(synthetic), network="resnet18", initial_weights=str(first / "best.pt")),
+            tmp_path / "x",
+            False,
+        )
+
+
+def test_fine_tuning_into_a_wider_pose_trunk_keeps_the_encoder_and_starts_the_pose_layers_afresh(synthetic, tmp_path):
+    first = tmp_path / "first"
+    train(TrainConfig(dataset=str(synthetic), steps=2, seed=1, **SMALL_RUN), first, progress=False)
+    start = load_network(first / "best.pt").state_dict()
+    tiny = {**SMALL_RUN, "warmup_steps": 1}
+    config = TrainConfig(
+        dataset=str(synthetic),
+        network="light-pose",
+        steps=1,
+        learning_rate=1e-9,
+        initial_weights=str(first / "best.pt"),
+        **tiny,
+    )
+    summary = train(config, tmp_path / "tuned", progress=False)
+    tuned = load_network(tmp_path / "tuned" / "best.pt")
+    assert tuned.config.pose_layers == 2 and tuned.config.offset_per_landmark
+    weights = tuned.state_dict()
+    encoder = ("stem", "stages", "fusion", "trunks.detection", "heads.box")
+    kept = [k for k, v in start.items() if k.startswith(encoder) and v.is_floating_point() and "running" not in k]
+    assert kept and all(torch.allclose(weights[k], start[k], atol=1e-3) for k in kept)
+    assert summary["fresh_from_initial_weights"] == [
+        "heads.joints",
+        "heads.landmark_offset",
+        "heads.landmarks",
+        "trunks.pose.0",
+        "trunks.pose.2",
+    ]
+
+
+def test_a_network_saved_before_the_pose_trunk_options_loads_with_their_earlier_values(tmp_path):
+    net = FairMOTNet(NetworkConfig(widths=(8, 8, 8, 8), blocks=(1, 1, 1, 1), fused=8, head=8, embedding=8))
+    path = save_network(tmp_path / "net.pt", net)
+    state = read_checkpoint(path)
+    for option in ("pose_head", "pose_layers", "offset_per_landmark"):
+        del state["config"][option]
+    save_checkpoint(path, state.pop("kind"), state.pop("shape")[:-3], state)  # as the first checkpoints were
+    loaded = load_network(path)
+    assert (loaded.config.pose_head, loaded.config.pose_layers, loaded.config.offset_per_landmark) == (32, 1, False)
 
 
 def test_a_saved_network_loads_with_the_same_outputs_to_float16_precision(tmp_path):
