@@ -97,6 +97,14 @@ def movenet_rows(runs: list[SequenceRun], detector) -> dict:
     }
 
 
+def network_row(report: dict) -> dict:
+    """A network's table row from its `report_from_runs`: tracking with our tracker, detection, keypoints, speed."""
+    return {
+        "tracking": report["tracking"]["ours"],
+        **{k: report[k] for k in ("detection", "keypoints", "breakdown", "frames_per_s")},
+    }
+
+
 def keypoint_ap_paired(runs: list[SequenceRun], earlier: list[SequenceRun]) -> dict:
     """Keypoint OKS AP of ours and of another network per sequence with someone to count, paired."""
     values: dict[str, list[float]] = {"ours": [], "earlier": []}
@@ -162,10 +170,7 @@ def main(argv: list[str] | None = None) -> None:
     runs = network_runs(args.dataset, args.split, args.weights)
     ours = report_from_runs(runs)
     rows: dict[str, dict] = {
-        "ours": {
-            "tracking": ours["tracking"]["ours"],
-            **{k: ours[k] for k in ("detection", "keypoints", "breakdown", "frames_per_s")},
-        },
+        "ours": network_row(ours),
         "ours, IoU only": {"tracking": ours["tracking"]["ours, IoU only"]},
         "ground-truth boxes + our tracker": {"tracking": ours["tracking"]["ground-truth boxes + our tracker"]},
     }
@@ -178,10 +183,7 @@ def main(argv: list[str] | None = None) -> None:
         earlier_runs = network_runs(args.dataset, args.split, args.earlier_weights)
         earlier = report_from_runs(earlier_runs)
         name = f"ours, earlier network ({args.earlier_weights.name})"
-        rows[name] = {
-            "tracking": earlier["tracking"]["ours"],
-            **{k: earlier[k] for k in ("detection", "keypoints", "breakdown", "frames_per_s")},
-        }
+        rows[name] = network_row(earlier)
         compared[name] = ({r.name: r.detections for r in earlier_runs}, TrackerConfig())
         keypoints_paired = keypoint_ap_paired(runs, earlier_runs)
     notes = []
