@@ -12,7 +12,8 @@ from pathlib import Path
 from ari_twin.base.argtypes import float_in, input_file, int_in, output_folder
 from ari_twin.perception.dataset_plan import CAMERAS
 from ari_twin.perception.network import PRESETS
-from ari_twin.perception.train import TrainConfig, train
+from ari_twin.perception.targets import LANDMARK_OFFSET_REACH
+from ari_twin.perception.train import MAX_OFFSET_REACH, TrainConfig, train
 
 NAME = "train-perception"
 HELP = "train the perception network (detection, re-ID, 18 landmarks) on a twin dataset"
@@ -27,7 +28,8 @@ def _crop(text: str) -> tuple[int, int]:
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    """--dataset, --camera, --out, --network, --init, --steps, --batch, --crop, --lr, --seed, --threads, --device."""
+    """--dataset, --camera, --out, --network, --init, --steps, --batch, --crop, --offset-reach, --lr, --seed,
+    --threads, --device."""
     parser.add_argument("--dataset", type=Path, required=True, help="a folder made by `ari-twin dataset`")
     parser.add_argument("--camera", choices=CAMERAS, default="fisheye", help="which camera's sequences")
     parser.add_argument("--out", type=output_folder, required=True, help="run folder (new, or one to resume)")
@@ -43,6 +45,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--steps", type=int_in(1, 10_000_000), default=5000)
     parser.add_argument("--batch", type=int_in(1, 1024), default=8)
     parser.add_argument("--crop", type=_crop, default=(224, 384), help="training crop HxW [px], multiples of 32")
+    parser.add_argument(
+        "--offset-reach",
+        type=int_in(0, MAX_OFFSET_REACH),
+        default=None,
+        help=f"cells around a landmark whose offsets point at it (0: its own cell, as CenterNet; default "
+        f"{LANDMARK_OFFSET_REACH} with an offset per landmark, 0 with a shared one)",
+    )
     parser.add_argument("--lr", type=float_in(0.0, 1.0, low_open=True), default=1e-3, help="peak learning rate")
     parser.add_argument("--seed", type=int_in(0, 2**32 - 1), default=0)
     parser.add_argument("--threads", type=int_in(1, 256), default=2, help="torch threads")
@@ -58,6 +67,7 @@ def run(args: argparse.Namespace) -> int:
         initial_weights=None if args.init is None else str(args.init),
         embedding=args.embedding,
         crop=args.crop,
+        landmark_offset_reach=args.offset_reach,
         batch=args.batch,
         steps=args.steps,
         learning_rate=args.lr,

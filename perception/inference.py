@@ -2,9 +2,9 @@
 
 Frames are zero-padded on the right and bottom to multiples of 32 (800 x 448 needs none; the head
 camera's 597 x 448 gets 11 columns), so coordinates need no rescaling. The default network is the
-committed "light-pose" model, `perception/weights/fairmot_light_pose.pt`, fine-tuned from the first light model
-`fairmot_light.pt` (kept: the head-camera network `fairmot_light_head.pt` was fine-tuned from it); see
-results/perception/README.md.
+committed "light-pose" model, `perception/weights/fairmot_light_pose.pt`, fine-tuned (twice) from the first
+light model `fairmot_light.pt` (kept: the head-camera network `fairmot_light_head.pt` was fine-tuned from it);
+see results/perception/README.md.
 """
 
 from __future__ import annotations

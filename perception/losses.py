@@ -2,7 +2,8 @@
 
 Detection: CenterNet focal loss on the centre heatmap, L1 on the ltrb box (weight 0.1) and centre
 offset; pose (CenterNet multi-pose): L1 on the landmarks relative to the centre, focal loss on the
-landmark heatmaps, L1 on their offsets (each landmark's own, when the network has one per landmark).
+landmark heatmaps, L1 on their offsets at the cells near each landmark (each landmark's own offset map,
+when the network has one per landmark, else the shared one against every landmark's target).
 Identity: the embedding at each centre, L2-normalised and scaled by sqrt(2) log(nID - 1), classified over
 the training identities with cross-entropy.
 Total (FairMOT eq. 7): 0.5 (exp(-s_det) L_det + exp(-s_id) L_id + s_det + s_id), s learned,
@@ -15,8 +16,6 @@ import math
 
 import torch
 from torch import nn
-
-from ari_twin.perception.network import LANDMARKS
 
 BOX_WEIGHT = 0.1  # FairMOT's wh_weight
 
@@ -41,16 +40,11 @@ def gather(feature: torch.Tensor, index: torch.Tensor) -> torch.Tensor:
     return flat.gather(1, index.unsqueeze(-1).expand(-1, -1, c))
 
 
-def landmark_offsets_at(offset: torch.Tensor, index: torch.Tensor) -> torch.Tensor:
-    """The sub-cell offsets (B, K * 18, 2) at landmark cells `index` (B, K * 18), slot n being landmark n % 18,
-    from a shared offset map (B, 2, h, w) or one per landmark (B, 36, h, w)."""
-    gathered = gather(offset, index)
-    if offset.shape[1] == 2:
-        return gathered
-    b, n = index.shape
-    per_landmark = gathered.view(b, n // LANDMARKS, LANDMARKS, LANDMARKS, 2)
-    own = torch.arange(LANDMARKS)
-    return per_landmark[:, :, own, own].reshape(b, n, 2)
+def landmark_offset_loss(prediction: torch.Tensor, target: torch.Tensor, mask: torch.Tensor) -> torch.Tensor:
+    """Masked L1 of a landmark offset map, shared (B, 2, h, w) or one per landmark (B, 36, h, w), against the
+    targets (B, 18, 2, h, w) where mask (B, 18, 1, h, w) is set."""
+    b, _, h, w = prediction.shape
+    return masked_l1(prediction.view(b, -1, 2, h, w).expand_as(target), target, mask)
 
 
 def masked_l1(prediction: torch.Tensor, target: torch.Tensor, mask: torch.Tensor) -> torch.Tensor:
@@ -90,10 +84,8 @@ class FairMOTLoss(nn.Module):
             "offset": masked_l1(gather(out["offset"], t["index"]), t["offset"], mask),
             "joints": masked_l1(gather(out["joints"], t["index"]), t["joints"], t["joints_mask"]),
             "landmarks": focal_loss(out["landmarks"], t["landmark_heatmap"]),
-            "landmark_offset": masked_l1(
-                landmark_offsets_at(out["landmark_offset"], t["landmark_index"]),
-                t["landmark_offset"],
-                t["landmark_mask"].unsqueeze(-1),
+            "landmark_offset": landmark_offset_loss(
+                out["landmark_offset"], t["landmark_offset"], t["landmark_offset_mask"]
             ),
         }
         detection = detection_total(parts)

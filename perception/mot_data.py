@@ -19,7 +19,7 @@ import torch
 
 from ari_twin.base.errors import ConfigError
 from ari_twin.perception.network import LANDMARKS
-from ari_twin.perception.targets import build_targets
+from ari_twin.perception.targets import LANDMARK_OFFSET_REACH, build_targets
 from ari_twin.sim.people.avatar import LANDMARK_NAMES
 
 MIN_VISIBILITY = 0.25
@@ -116,8 +116,15 @@ class TrainingCrops(torch.utils.data.Dataset):
 
     Identities are numbered over the sequences: (sequence, track id) -> 0..identities-1."""
 
-    def __init__(self, sequences: list[SequenceLabels], crop: tuple[int, int] = (224, 384), seed: int = 0) -> None:
+    def __init__(
+        self,
+        sequences: list[SequenceLabels],
+        crop: tuple[int, int] = (224, 384),
+        seed: int = 0,
+        reach: int = LANDMARK_OFFSET_REACH,
+    ) -> None:
         self.crop = crop
+        self.reach = reach
         self.frames = [(s.name, frame) for s in sequences for frame in s.frames]
         keys = sorted({(s.name, int(i)) for s in sequences for f in s.frames for i in f.track_ids})
         self.identity = {key: k for k, key in enumerate(keys)}
@@ -139,7 +146,7 @@ class TrainingCrops(torch.utils.data.Dataset):
             read_image(frame.image), frame.boxes, frame.landmarks, self.crop, frame.counted, rng
         )
         ids = np.array([self.identity[(name, int(i))] for i in frame.track_ids], np.int64)
-        targets = build_targets(self.crop, boxes, ids, marks, ~frame.counted)
+        targets = build_targets(self.crop, boxes, ids, marks, ~frame.counted, self.reach)
         tensors = {k: torch.from_numpy(v) for k, v in targets.as_dict().items()}
         return torch.from_numpy(image).permute(2, 0, 1).float() / 255.0, tensors
 
@@ -153,13 +160,17 @@ def augment(
     rng: np.random.Generator,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """A random crop (H, W) of the image scaled by 0.8..1.25 (around a counted person 80 % of the time),
-    flipped half the time, colour-jittered; boxes and landmarks moved with it (flags kept)."""
+    flipped half the time, colour-jittered; boxes and landmarks moved with it (flags kept). Coordinates
+    are the dataset's: pixel i's centre at i, so a scale s maps x to (x + 0.5) s - 0.5 (as cv2.resize
+    samples) and a flip maps x to W - 1 - x."""
     scale = float(rng.uniform(0.8, 1.25))
     h, w = image.shape[:2]
-    scaled = cv2.resize(image, (round(w * scale), round(h * scale)), interpolation=cv2.INTER_LINEAR)
-    boxes = boxes * scale
+    size = (round(w * scale), round(h * scale))
+    scaled = cv2.resize(image, size, interpolation=cv2.INTER_LINEAR)
+    factor = np.array([size[0] / w, size[1] / h], np.float32)  # the scale each axis got
+    boxes = (boxes + 0.5) * np.tile(factor, 2) - 0.5
     landmarks = landmarks.copy()
-    landmarks[..., :2] *= scale
+    landmarks[..., :2] = (landmarks[..., :2] + 0.5) * factor - 0.5
     ch, cw = crop
     sh, sw = scaled.shape[:2]
     if counted.any() and rng.random() < 0.8:
@@ -177,9 +188,9 @@ def augment(
     landmarks[..., 1] -= y0
     if rng.random() < 0.5:
         out = out[:, ::-1].copy()
-        boxes = np.column_stack([cw - boxes[:, 2], boxes[:, 1], cw - boxes[:, 0], boxes[:, 3]])
+        boxes = np.column_stack([cw - 1 - boxes[:, 2], boxes[:, 1], cw - 1 - boxes[:, 0], boxes[:, 3]])
         landmarks = landmarks[:, FLIP_PERMUTATION]
-        landmarks[..., 0] = cw - landmarks[..., 0]
+        landmarks[..., 0] = cw - 1 - landmarks[..., 0]
     gain = rng.uniform(0.85, 1.15, 3) * rng.uniform(0.9, 1.1)
     out = np.clip(out.astype(np.float32) * gain, 0, 255).astype(np.uint8)
     return out, boxes.astype(np.float32), landmarks

@@ -8,9 +8,9 @@ model twice its encoder; the pose trunk may be wider and deeper than the others)
 
     heatmap (1)      person centres, sigmoid            box (4)       distances to left, top, right, bottom [px/4]
     offset (2)       sub-cell centre offset             embedding (E) re-identification, L2-normalised later
-    landmarks (18)   keypoint heatmaps, sigmoid         landmark_offset (2)  sub-cell keypoint offset, shared
+    landmarks (18)   keypoint heatmaps, sigmoid         landmark_offset (2)  cell to keypoint [px/4], shared
     joints (36)      keypoints relative to the centre             by the landmarks (CenterNet), or (36) one
-                     [px/4], (x, y) per landmark                  (x, y) per landmark
+                     [px/4], (x, y) per landmark                  (x, y) per landmark, set near each one
 
 Sizes are named presets: "light" (the CPU model), "light-pose" (the same with a pose trunk of two 64-wide
 layers and an offset per landmark: a small person's face puts several landmarks in one cell, where one

@@ -3,9 +3,12 @@
 For each person of a crop (image pixels): a Gaussian peak at the box centre on the centre heatmap
 (radius from the box size, CenterNet's `gaussian_radius` at overlap 0.7), the distances to the four
 box sides (ltrb, output cells), the sub-cell offset of the centre, the identity class, the 18
-landmarks relative to the centre cell (output cells), and a Gaussian per landmark on its heatmap with
-the landmark's sub-cell offset. People to ignore (too hidden or too small) get no positive and mask
-their region out of the centre heatmap's loss.
+landmarks relative to the centre cell (output cells), and a Gaussian per landmark on its heatmap. Each
+landmark's offset is set at every cell within `reach` cells of its own (at most the person's Gaussian
+radius): the vector from the cell to the landmark, the nearest landmark of that kind winning where two
+reach the same cell (PersonLab's short-range offsets; CenterNet sets it at the landmark's cell alone,
+reach 0). A heatmap peak one or two cells off then still decodes to the landmark itself. People to
+ignore (too hidden or too small) get no positive and mask their region out of the centre heatmap's loss.
 """
 
 from __future__ import annotations
@@ -17,6 +20,7 @@ import numpy as np
 from ari_twin.perception.network import LANDMARKS, STRIDE
 
 MAX_PEOPLE = 32  # people per crop with targets (more are ignored)
+LANDMARK_OFFSET_REACH = 3  # cells around a landmark's cell whose offsets point at it (capped by the Gaussian radius)
 
 
 @dataclass
@@ -33,9 +37,8 @@ class Targets:
     identity: np.ndarray  # (K,) int64, -1 for none
     joints: np.ndarray  # (K, 36) landmark - centre cell [cells]
     joints_mask: np.ndarray  # (K, 36)
-    landmark_index: np.ndarray  # (K * 18,) int64 flat cell index of each landmark
-    landmark_offset: np.ndarray  # (K * 18, 2)
-    landmark_mask: np.ndarray  # (K * 18,)
+    landmark_offset: np.ndarray  # (18, 2, h, w) landmark - cell [cells], near each landmark
+    landmark_offset_mask: np.ndarray  # (18, 1, h, w) 1 where landmark_offset is set
 
     def as_dict(self) -> dict[str, np.ndarray]:
         """The arrays by name (for collation)."""
@@ -73,15 +76,36 @@ def draw_gaussian(heatmap: np.ndarray, centre: tuple[int, int], radius: int) -> 
     np.maximum(region, patch, out=region)
 
 
+def paint_offsets(offset: np.ndarray, mask: np.ndarray, nearest: np.ndarray, point: np.ndarray, reach: int) -> None:
+    """Set, in place, the offset (2, h, w) [cells] from each cell within `reach` cells of the cell of `point`
+    (x, y) [cells] to the point, where the point is nearer the cell's centre than any painted before (squared
+    distances in `nearest` (h, w)); `mask` (1, h, w) marks the cells set."""
+    h, w = nearest.shape
+    cx, cy = (int(v) for v in np.floor(point))
+    x0, x1, y0, y1 = max(cx - reach, 0), min(cx + reach + 1, w), max(cy - reach, 0), min(cy + reach + 1, h)
+    if x0 >= x1 or y0 >= y1:
+        return
+    ys, xs = np.mgrid[y0:y1, x0:x1]
+    dx, dy = point[0] - xs, point[1] - ys
+    squared = (dx - 0.5) ** 2 + (dy - 0.5) ** 2
+    closer = squared < nearest[y0:y1, x0:x1]
+    nearest[y0:y1, x0:x1][closer] = squared[closer]
+    offset[0, y0:y1, x0:x1][closer] = dx[closer]
+    offset[1, y0:y1, x0:x1][closer] = dy[closer]
+    mask[0, y0:y1, x0:x1][closer] = 1.0
+
+
 def build_targets(
     shape: tuple[int, int],
     boxes: np.ndarray,
     identities: np.ndarray,
     landmarks: np.ndarray,
     ignored: np.ndarray,
+    reach: int = LANDMARK_OFFSET_REACH,
 ) -> Targets:
     """Targets of a crop of `shape` (H, W) [px] from boxes (N, 4) x0 y0 x1 y1 [px], identities (N,),
-    landmarks (N, 18, 3) x, y [px] and COCO flag, and ignored (N,) bool."""
+    landmarks (N, 18, 3) x, y [px] and COCO flag, and ignored (N,) bool; landmark offsets set up to
+    `reach` cells around each landmark's cell."""
     h, w = shape[0] // STRIDE, shape[1] // STRIDE
     k = MAX_PEOPLE
     t = Targets(
@@ -95,10 +119,10 @@ def build_targets(
         identity=np.full(k, -1, np.int64),
         joints=np.zeros((k, 2 * LANDMARKS), np.float32),
         joints_mask=np.zeros((k, 2 * LANDMARKS), np.float32),
-        landmark_index=np.zeros(k * LANDMARKS, np.int64),
-        landmark_offset=np.zeros((k * LANDMARKS, 2), np.float32),
-        landmark_mask=np.zeros(k * LANDMARKS, np.float32),
+        landmark_offset=np.zeros((LANDMARKS, 2, h, w), np.float32),
+        landmark_offset_mask=np.zeros((LANDMARKS, 1, h, w), np.float32),
     )
+    nearest = np.full((LANDMARKS, h, w), np.inf)
     slot = 0
     for box, identity, marks, ignore in zip(boxes / STRIDE, identities, landmarks, ignored):
         x0, y0, x1, y1 = box
@@ -127,10 +151,7 @@ def build_targets(
             t.joints_mask[slot, 2 * j : 2 * j + 2] = 1.0
             mark_cell = np.floor(point).astype(int)
             if 0 <= mark_cell[0] < w and 0 <= mark_cell[1] < h:
-                n = slot * LANDMARKS + j
-                t.landmark_index[n] = mark_cell[1] * w + mark_cell[0]
-                t.landmark_offset[n] = point - mark_cell
-                t.landmark_mask[n] = 1.0
+                paint_offsets(t.landmark_offset[j], t.landmark_offset_mask[j], nearest[j], point, min(radius, reach))
                 draw_gaussian(t.landmark_heatmap[j], (int(mark_cell[0]), int(mark_cell[1])), radius)
         slot += 1
     t.ignore[0][t.heatmap[0] > 0] = 0.0  # a person's own peak is always counted

@@ -27,16 +27,17 @@ from ari_twin.perception.dataset_plan import CAMERAS
 from ari_twin.perception.losses import FairMOTLoss, detection_total
 from ari_twin.perception.mot_data import TrainingCrops, read_image, read_sequence, sequence_folders
 from ari_twin.perception.network import PRESETS, FairMOTNet, NetworkConfig
-from ari_twin.perception.targets import build_targets
+from ari_twin.perception.targets import LANDMARK_OFFSET_REACH, build_targets
 
 KIND = "FairMOT"
 VALIDATION_FRAMES = 48  # full-resolution validation frames, spread over the validation sequences
+MAX_OFFSET_REACH = 8  # cells
 
 
 @dataclass(frozen=True, kw_only=True)
 class TrainConfig:
     """A training run: dataset folder, camera, network preset (or a network to start from), crop (H, W) [px],
-    batch, steps, learning rate, seed."""
+    the landmark offsets' reach [cells] (`perception.targets`), batch, steps, learning rate, seed."""
 
     dataset: str
     camera: str = "fisheye"  # which of the dataset's cameras (perception.dataset_plan.CAMERAS)
@@ -44,6 +45,7 @@ class TrainConfig:
     initial_weights: str | None = None  # a network with the preset's encoder to start from (fine-tuning), else scratch
     embedding: int = 128
     crop: tuple[int, int] = (224, 384)
+    landmark_offset_reach: int | None = None  # cells around a landmark that regress its offset (offset_reach)
     batch: int = 8
     steps: int = 5000
     learning_rate: float = 1e-3
@@ -62,6 +64,14 @@ class TrainConfig:
             raise ConfigError(f"unknown network '{self.network}'; valid: {', '.join(PRESETS)}")
         if len(self.crop) != 2 or any(c < 32 or c % 32 for c in self.crop):
             raise ConfigError(f"crop must be (H, W), multiples of 32 and >= 32, got {self.crop}")
+        reach = self.offset_reach()
+        if not 0 <= reach <= MAX_OFFSET_REACH:
+            raise ConfigError(f"landmark_offset_reach must be 0..{MAX_OFFSET_REACH} cells, got {reach}")
+        if reach and not self.network_config().offset_per_landmark:
+            raise ConfigError(
+                f"landmark_offset_reach {reach} needs a network with an offset per landmark (light-pose): "
+                f"one shared offset map cannot point at several landmarks from a cell"
+            )
         positive = {"batch": self.batch, "steps": self.steps, "embedding": self.embedding, "threads": self.threads}
         for name, value in positive.items():
             if value < 1:
@@ -70,6 +80,13 @@ class TrainConfig:
             raise ConfigError(f"learning_rate must be in (0, 1), got {self.learning_rate}")
         if self.device != "cpu" and not (self.device.startswith("cuda") and torch.cuda.is_available()):
             raise ConfigError(f"device '{self.device}' is not available here (cpu, or cuda when a GPU is)")
+
+    def offset_reach(self) -> int:
+        """The landmark offsets' reach [cells]: as set, else LANDMARK_OFFSET_REACH for a network with an offset
+        per landmark and 0 (the landmark's cell, CenterNet's) for one with a shared offset map."""
+        if self.landmark_offset_reach is not None:
+            return self.landmark_offset_reach
+        return LANDMARK_OFFSET_REACH if self.network_config().offset_per_landmark else 0
 
     def network_config(self) -> NetworkConfig:
         """The preset with this run's embedding size."""
@@ -161,8 +178,11 @@ def _initial_weights(config: TrainConfig) -> dict[str, torch.Tensor] | None:
     return {name: value for name, value in start.state_dict().items() if shapes.get(name) == value.shape}
 
 
-def _validation_batches(dataset: Path, camera: str, frames: int) -> list[tuple[torch.Tensor, dict[str, torch.Tensor]]]:
-    """Full-resolution validation frames with their targets (one frame a batch), spread over the sequences."""
+def _validation_batches(
+    dataset: Path, camera: str, frames: int, reach: int
+) -> list[tuple[torch.Tensor, dict[str, torch.Tensor]]]:
+    """Full-resolution validation frames with their targets (one frame a batch, landmark offsets of `reach`),
+    spread over the sequences."""
     sequences = [read_sequence(f) for f in sequence_folders(dataset, "val", camera)]
     every = [f for s in sequences for f in s.frames]
     picks = np.linspace(0, len(every) - 1, min(frames, len(every))).round().astype(int)
@@ -172,7 +192,7 @@ def _validation_batches(dataset: Path, camera: str, frames: int) -> list[tuple[t
         image = read_image(frame.image)
         h, w = (image.shape[0] // 32) * 32, (image.shape[1] // 32) * 32
         targets = build_targets(
-            (h, w), frame.boxes, np.zeros(len(frame.boxes), np.int64), frame.landmarks, ~frame.counted
+            (h, w), frame.boxes, np.zeros(len(frame.boxes), np.int64), frame.landmarks, ~frame.counted, reach
         )
         tensor = torch.from_numpy(image[:h, :w].copy()).permute(2, 0, 1).float()[None] / 255.0
         batches.append((tensor, {k: torch.from_numpy(v)[None] for k, v in targets.as_dict().items()}))
@@ -184,13 +204,13 @@ def train(config: TrainConfig, out: Path, progress: bool = True) -> dict:
     config.validate()
     dataset = Path(config.dataset)
     train_sequences = [read_sequence(f) for f in sequence_folders(dataset, "train", config.camera)]
-    validation = _validation_batches(dataset, config.camera, VALIDATION_FRAMES)
+    validation = _validation_batches(dataset, config.camera, VALIDATION_FRAMES, config.offset_reach())
     initial = _initial_weights(config)
     _claim(out, config)
     torch.manual_seed(config.seed)
     torch.set_num_threads(config.threads)
     device = torch.device(config.device)
-    crops = TrainingCrops(train_sequences, config.crop, config.seed)
+    crops = TrainingCrops(train_sequences, config.crop, config.seed, config.offset_reach())
     net = FairMOTNet(config.network_config()).to(device)
     fresh = []
     if initial is not None:
@@ -261,6 +281,7 @@ def train(config: TrainConfig, out: Path, progress: bool = True) -> dict:
         writer.close()
     summary = {
         "config": dataclasses.asdict(config),
+        "landmark_offset_reach": config.offset_reach(),  # [cells], as trained
         "identities": crops.identities,
         "fresh_from_initial_weights": fresh,  # layers that `initial_weights` had in another shape
         "frames": len(crops),

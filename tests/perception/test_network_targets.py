@@ -10,7 +10,7 @@ from ari_twin.base.errors import ConfigError
 from ari_twin.perception.decode import decode
 from ari_twin.perception.losses import FairMOTLoss, focal_loss
 from ari_twin.perception.network import LANDMARKS, PRESETS, FairMOTNet, NetworkConfig, fused_for_inference
-from ari_twin.perception.targets import build_targets, draw_gaussian, gaussian_radius
+from ari_twin.perception.targets import build_targets, draw_gaussian, gaussian_radius, paint_offsets
 
 
 @pytest.mark.parametrize("preset", ["light", "light-pose", "resnet18", "resnet34"])
@@ -97,7 +97,7 @@ def test_focal_loss_is_small_for_a_right_map_and_ignores_masked_negatives():
 
 def _perfect_outputs(t, shape: tuple[int, int], per_landmark: bool = False) -> dict[str, torch.Tensor]:
     """Network maps that say exactly what the targets say (a landmark offset map shared, or one per landmark;
-    a shared map holds the last landmark's offset where several share a cell)."""
+    a shared map holds the offset of the last landmark set at a cell)."""
     h, w = shape[0] // 4, shape[1] // 4
     out = {
         "heatmap": torch.full((1, 1, h, w), -9.0),
@@ -106,7 +106,6 @@ def _perfect_outputs(t, shape: tuple[int, int], per_landmark: bool = False) -> d
         "embedding": torch.zeros(1, 8, h * w),
         "joints": torch.zeros(1, 36, h * w),
         "landmarks": torch.full((1, LANDMARKS, h * w), -9.0),
-        "landmark_offset": torch.zeros(1, 2 * LANDMARKS if per_landmark else 2, h * w),
     }
     for k in np.flatnonzero(t.mask):
         cell = t.index[k]
@@ -115,20 +114,24 @@ def _perfect_outputs(t, shape: tuple[int, int], per_landmark: bool = False) -> d
         out["offset"][0, :, cell] = torch.from_numpy(t.offset[k])
         out["embedding"][0, k, cell] = 1.0
         out["joints"][0, :, cell] = torch.from_numpy(t.joints[k])
+    out["landmarks"].view(-1)[torch.from_numpy(t.landmark_heatmap.ravel() == 1)] = 9.0
+    offsets = torch.from_numpy(t.landmark_offset)  # (18, 2, h, w)
+    if per_landmark:
+        out["landmark_offset"] = offsets.reshape(1, 2 * LANDMARKS, h * w)
+    else:
+        shared = torch.zeros(2, h, w)
         for j in range(LANDMARKS):
-            n = k * LANDMARKS + j
-            if t.landmark_mask[n]:
-                out["landmarks"][0, j, t.landmark_index[n]] = 9.0
-                channels = slice(2 * j, 2 * j + 2) if per_landmark else slice(0, 2)
-                out["landmark_offset"][0, channels, t.landmark_index[n]] = torch.from_numpy(t.landmark_offset[n])
+            shared = torch.where(torch.from_numpy(t.landmark_offset_mask[j]) > 0, offsets[j], shared)
+        out["landmark_offset"] = shared.reshape(1, 2, h * w)
     return {k: v.view(1, v.shape[1], h, w) for k, v in out.items()}
 
 
-def test_decoding_perfect_maps_gives_back_the_boxes_and_landmarks():
+@pytest.mark.parametrize(("per_landmark", "reach"), [(False, 0), (True, 3)])
+def test_decoding_perfect_maps_gives_back_the_boxes_and_landmarks(per_landmark, reach):
     boxes = np.array([[8.5, 8.25, 40.0, 72.0], [50.0, 4.0, 90.0, 60.0]], np.float32)
     marks = np.stack([_person(*b) for b in boxes])
-    t = build_targets((64, 96), boxes, np.array([0, 1]), marks, np.array([False, False]))
-    (found,) = decode(_perfect_outputs(t, (64, 96)))
+    t = build_targets((64, 96), boxes, np.array([0, 1]), marks, np.array([False, False]), reach)
+    (found,) = decode(_perfect_outputs(t, (64, 96), per_landmark))
     order = np.argsort(found.boxes[:, 0])
     np.testing.assert_allclose(found.boxes[order], boxes, atol=1e-4)
     assert np.allclose(found.scores, torch.sigmoid(torch.tensor(9.0)).item())
@@ -143,12 +146,14 @@ def test_an_offset_per_landmark_places_landmarks_that_share_a_cell_where_one_sha
     boxes = np.array([[20.0, 8.0, 44.0, 60.0]], np.float32)
     marks = _person(*boxes[0])[None]
     marks[0, :5, :2] = [[30.2, 12.3], [29.1, 13.6], [31.7, 13.4], [28.4, 14.9], [31.5, 15.5]]  # a face in one cell
-    t = build_targets((64, 96), boxes, np.array([0]), marks, np.array([False]))
-    assert len({int(t.landmark_index[j]) for j in range(5)}) == 1
+    t = build_targets((64, 96), boxes, np.array([0]), marks, np.array([False]), reach=0)
+    assert (t.landmark_offset_mask[:5].sum(axis=(1, 2, 3)) == 1).all()
+    assert len({int(np.flatnonzero(t.landmark_offset_mask[j])[0]) for j in range(5)}) == 1
     targets = {k: torch.from_numpy(v)[None] for k, v in t.as_dict().items()}
     loss = FairMOTLoss(identities=2, embedding=8)
-    face = t.landmark_offset[:5]
-    shared_error = np.abs(face - face[-1]).sum() / (2 * t.landmark_mask.sum())  # the shared map holds the last one's
+    set_ = t.landmark_offset_mask[:, 0] > 0  # (18, h, w)
+    face = t.landmark_offset[:5].transpose(0, 2, 3, 1)[set_[:5]]  # (5, 2)
+    shared_error = np.abs(face - face[-1]).sum() / (2 * set_.sum())  # the shared map holds the last one's
     errors = {}
     for per_landmark in (False, True):
         out = _perfect_outputs(t, (64, 96), per_landmark)
@@ -157,6 +162,38 @@ def test_an_offset_per_landmark_places_landmarks_that_share_a_cell_where_one_sha
         expected = 0.0 if per_landmark else shared_error
         assert loss(out, targets)[1]["landmark_offset"] == pytest.approx(expected, abs=1e-6)
     assert errors[True] < 1e-4 < 1.0 < errors[False]
+
+
+def test_landmark_offsets_point_at_the_nearest_landmark_from_every_cell_within_reach():
+    offset, mask = np.zeros((2, 10, 12), np.float32), np.zeros((1, 10, 12), np.float32)
+    nearest = np.full((10, 12), np.inf)
+    first, second = np.array([3.25, 4.5]), np.array([6.75, 4.5])
+    paint_offsets(offset, mask, nearest, first, 2)
+    assert mask.sum() == 25 and mask[0, 2:7, 1:6].all()
+    paint_offsets(offset, mask, nearest, second, 2)
+    ys, xs = np.nonzero(mask[0])
+    points = np.stack([xs + offset[0, ys, xs], ys + offset[1, ys, xs]], 1)
+    nearer_first = np.hypot(*(first - (np.stack([xs, ys], 1) + 0.5)).T) < np.hypot(
+        *(second - (np.stack([xs, ys], 1) + 0.5)).T
+    )
+    np.testing.assert_allclose(points[nearer_first], np.broadcast_to(first, points[nearer_first].shape), atol=1e-6)
+    np.testing.assert_allclose(points[~nearer_first], np.broadcast_to(second, points[~nearer_first].shape), atol=1e-6)
+    assert mask[0, 2:7, 1:9].all() and mask.sum() == 5 * 8 and nearer_first.sum() == 5 * 4  # columns 1-4: the first
+    edge = np.zeros((2, 10, 12), np.float32), np.zeros((1, 10, 12), np.float32), np.full((10, 12), np.inf)
+    paint_offsets(*edge, np.array([0.5, 9.5]), 3)  # in the corner: clipped to the map
+    assert edge[1].sum() == 4 * 4
+
+
+@pytest.mark.parametrize("reach", [0, 1, 2])
+def test_a_landmark_peak_a_cell_off_decodes_exactly_when_its_offsets_reach_that_far(reach):
+    boxes = np.array([[8.0, 8.0, 56.0, 60.0]], np.float32)  # large enough for a Gaussian radius >= 2
+    marks = _person(*boxes[0])[None]
+    t = build_targets((64, 96), boxes, np.array([0]), marks, np.array([False]), reach=reach)
+    out = _perfect_outputs(t, (64, 96), per_landmark=True)
+    out["landmarks"] = torch.roll(out["landmarks"], shifts=(1, 1), dims=(2, 3))  # every peak one cell off diagonally
+    (found,) = decode(out)
+    error = np.abs(found.landmarks[0] - marks[0, :, :2])[marks[0, :, 2] > 0].max()
+    assert (error < 1e-4) if reach >= 1 else (error > 1.0)
 
 
 def test_the_loss_falls_with_training_on_one_crop():

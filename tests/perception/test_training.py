@@ -21,6 +21,7 @@ from ari_twin.perception.mot_data import (
     sequence_folders,
 )
 from ari_twin.perception.network import FairMOTNet, NetworkConfig
+from ari_twin.perception.targets import LANDMARK_OFFSET_REACH
 from ari_twin.perception.train import TrainConfig, load_network, save_network, train
 from ari_twin.sim.people.avatar import LANDMARK_NAMES
 from tests.perception.synthetic_mot import write_dataset
@@ -66,6 +67,25 @@ def test_augmented_landmarks_stay_inside_their_boxes(synthetic, seed):
     assert (marks[..., 1] >= boxes[:, None, 1] - tolerance).all() and (
         marks[..., 1] <= boxes[:, None, 3] + tolerance
     ).all()
+
+
+@settings(max_examples=25, deadline=None)
+@given(seed=st.integers(0, 10_000))
+def test_augmented_landmarks_stay_on_the_pixels_they_mark(seed):
+    """A blob centred on a landmark (pixel i's centre at i) is still centred on it after scaling, cropping and
+    flipping: within 0.1 px (a flip taken as x -> W - x would put it 1 px off)."""
+    ys, xs = np.mgrid[0:96, 0:160]
+    centre = (70.3, 41.6)
+    blob = np.exp(-((xs - centre[0]) ** 2 + (ys - centre[1]) ** 2) / (2 * 2.5**2))
+    image = np.repeat((200 * blob)[..., None], 3, axis=2).astype(np.uint8)
+    marks = np.zeros((1, 18, 3), np.float32)
+    marks[0, 0] = (*centre, 2)
+    boxes = np.array([[60, 30, 80, 55]], np.float32)
+    out, _, moved = augment(image, boxes, marks, (64, 128), np.array([True]), np.random.default_rng(seed))
+    weight = out[..., 0].astype(float)
+    weight[weight < 20] = 0  # the blob's core: its tails are cut by the crop's edge no more than symmetrically
+    found = (np.mgrid[0:64, 0:128][::-1] * weight).sum(axis=(1, 2)) / weight.sum()
+    np.testing.assert_allclose(found, moved[0, 0, :2], atol=0.1)
 
 
 def test_crops_number_identities_over_sequences(synthetic):
@@ -142,6 +162,7 @@ def test_fine_tuning_into_a_wider_pose_trunk_keeps_the_encoder_and_starts_the_po
         "trunks.pose.0",
         "trunks.pose.2",
     ]
+    assert summary["landmark_offset_reach"] == LANDMARK_OFFSET_REACH  # light-pose: an offset per landmark
 
 
 def test_a_network_saved_before_the_pose_trunk_options_loads_with_their_earlier_values(tmp_path):
@@ -170,6 +191,12 @@ def test_a_saved_network_loads_with_the_same_outputs_to_float16_precision(tmp_pa
         load_network(path)
 
 
+def test_the_offset_reach_follows_the_offset_map_unless_set(synthetic):
+    assert TrainConfig(dataset=str(synthetic)).offset_reach() == 0  # light: one shared offset map
+    assert TrainConfig(dataset=str(synthetic), network="light-pose").offset_reach() == LANDMARK_OFFSET_REACH
+    assert TrainConfig(dataset=str(synthetic), network="light-pose", landmark_offset_reach=0).offset_reach() == 0
+
+
 @pytest.mark.parametrize(
     ("change", "message"),
     [
@@ -177,6 +204,8 @@ def test_a_saved_network_loads_with_the_same_outputs_to_float16_precision(tmp_pa
         ({"crop": (60, 96)}, "multiples of 32"),
         ({"batch": 0}, "batch must be >= 1"),
         ({"device": "cuda:7"}, "not available here"),
+        ({"landmark_offset_reach": 2}, "needs a network with an offset per landmark"),
+        ({"network": "light-pose", "landmark_offset_reach": 9}, "must be 0..8 cells"),
     ],
 )
 def test_bad_training_configs_are_refused(change, message, synthetic):
