@@ -83,13 +83,11 @@ def _snap_landmarks(
     scores, xs, ys = _peaks(heat, 2 * n + 10)  # (18, M)
     w = heat.shape[-1]
     cells = (ys * w + xs).long()
-    offset = out["landmark_offset"][b].flatten(1)  # (2, h*w) shared or (36, h*w) per landmark
-    if len(offset) == 2:
-        dx, dy = offset[0][cells], offset[1][cells]
-    else:
-        dx, dy = offset[0::2].gather(1, cells), offset[1::2].gather(1, cells)
-    px = (xs + dx) * STRIDE
-    py = (ys + dy) * STRIDE
+    # (18, 2, h*w): one offset map per landmark, or the shared one for all (as the loss reads them)
+    offset = out["landmark_offset"][b].flatten(1).view(-1, 2, heat[0].numel())
+    offset = offset.expand(LANDMARKS, -1, -1)
+    px = (xs + offset[:, 0].gather(1, cells)) * STRIDE
+    py = (ys + offset[:, 1].gather(1, cells)) * STRIDE
     peaks = torch.stack([px, py], -1)  # (18, M, 2)
     distance = torch.linalg.norm(regressed[:, :, None, :] - peaks[None], dim=-1)  # (N, 18, M)
     distance = torch.where(scores[None] >= LANDMARK_PEAK_SCORE, distance, torch.full_like(distance, np.inf))

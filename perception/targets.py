@@ -25,7 +25,7 @@ LANDMARK_OFFSET_REACH = 3  # cells around a landmark's cell whose offsets point 
 
 @dataclass
 class Targets:
-    """Arrays of one crop: maps (C, h, w) float32 and per-person slots (MAX_PEOPLE, ...)."""
+    """Arrays of one crop: maps (C, h, w) or (18, C, h, w) float32 and per-person slots (MAX_PEOPLE, ...)."""
 
     heatmap: np.ndarray  # (1, h, w)
     ignore: np.ndarray  # (1, h, w) 1 where the centre loss is not counted
