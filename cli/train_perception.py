@@ -12,8 +12,8 @@ from pathlib import Path
 from ari_twin.base.argtypes import float_in, input_file, int_in, output_folder
 from ari_twin.perception.dataset_plan import CAMERAS
 from ari_twin.perception.network import PRESETS
-from ari_twin.perception.targets import LANDMARK_OFFSET_REACH
-from ari_twin.perception.train import MAX_OFFSET_REACH, TrainConfig, train
+from ari_twin.perception.targets import LANDMARK_OFFSET_REACH, LANDMARK_RADIUS
+from ari_twin.perception.train import MAX_LANDMARK_RADIUS, MAX_OFFSET_REACH, TrainConfig, train
 
 NAME = "train-perception"
 HELP = "train the perception network (detection, re-ID, 18 landmarks) on a twin dataset"
@@ -27,9 +27,18 @@ def _crop(text: str) -> tuple[int, int]:
     return h, w
 
 
+def _landmark_radius(text: str) -> int | None:
+    if text == "person":
+        return None
+    try:
+        return int_in(0, MAX_LANDMARK_RADIUS)(text)
+    except argparse.ArgumentTypeError as err:
+        raise argparse.ArgumentTypeError(f"{err}, or 'person'") from None
+
+
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    """--dataset, --camera, --out, --network, --init, --steps, --batch, --crop, --offset-reach, --lr, --seed,
-    --threads, --device."""
+    """--dataset, --camera, --out, --network, --init, --steps, --batch, --crop, --offset-reach, --landmark-radius,
+    --lr, --seed, --threads, --device."""
     parser.add_argument("--dataset", type=Path, required=True, help="a folder made by `ari-twin dataset`")
     parser.add_argument("--camera", choices=CAMERAS, default="fisheye", help="which camera's sequences")
     parser.add_argument("--out", type=output_folder, required=True, help="run folder (new, or one to resume)")
@@ -52,6 +61,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help=f"cells around a landmark whose offsets point at it (0: its own cell, as CenterNet; default "
         f"{LANDMARK_OFFSET_REACH} with an offset per landmark, 0 with a shared one)",
     )
+    parser.add_argument(
+        "--landmark-radius",
+        type=_landmark_radius,
+        default=LANDMARK_RADIUS,
+        help=f"the landmark heatmaps' Gaussian radius at most [cells] (default {LANDMARK_RADIUS}), or 'person': the "
+        "person's own radius, as CenterNet",
+    )
     parser.add_argument("--lr", type=float_in(0.0, 1.0, low_open=True), default=1e-3, help="peak learning rate")
     parser.add_argument("--seed", type=int_in(0, 2**32 - 1), default=0)
     parser.add_argument("--threads", type=int_in(1, 256), default=2, help="torch threads")
@@ -68,6 +84,7 @@ def run(args: argparse.Namespace) -> int:
         embedding=args.embedding,
         crop=args.crop,
         landmark_offset_reach=args.offset_reach,
+        landmark_radius=args.landmark_radius,
         batch=args.batch,
         steps=args.steps,
         learning_rate=args.lr,

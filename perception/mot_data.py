@@ -19,7 +19,7 @@ import torch
 
 from ari_twin.base.errors import ConfigError
 from ari_twin.perception.network import LANDMARKS
-from ari_twin.perception.targets import LANDMARK_OFFSET_REACH, build_targets
+from ari_twin.perception.targets import DEFAULT_ENCODING, LandmarkEncoding, build_targets
 from ari_twin.sim.people.avatar import LANDMARK_NAMES
 
 MIN_VISIBILITY = 0.25
@@ -121,10 +121,10 @@ class TrainingCrops(torch.utils.data.Dataset):
         sequences: list[SequenceLabels],
         crop: tuple[int, int] = (224, 384),
         seed: int = 0,
-        reach: int = LANDMARK_OFFSET_REACH,
+        encoding: LandmarkEncoding = DEFAULT_ENCODING,
     ) -> None:
         self.crop = crop
-        self.reach = reach
+        self.encoding = encoding
         self.frames = [(s.name, frame) for s in sequences for frame in s.frames]
         keys = sorted({(s.name, int(i)) for s in sequences for f in s.frames for i in f.track_ids})
         self.identity = {key: k for k, key in enumerate(keys)}
@@ -146,7 +146,7 @@ class TrainingCrops(torch.utils.data.Dataset):
             read_image(frame.image), frame.boxes, frame.landmarks, self.crop, frame.counted, rng
         )
         ids = np.array([self.identity[(name, int(i))] for i in frame.track_ids], np.int64)
-        targets = build_targets(self.crop, boxes, ids, marks, ~frame.counted, self.reach)
+        targets = build_targets(self.crop, boxes, ids, marks, ~frame.counted, self.encoding)
         tensors = {k: torch.from_numpy(v) for k, v in targets.as_dict().items()}
         return torch.from_numpy(image).permute(2, 0, 1).float() / 255.0, tensors
 

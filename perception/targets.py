@@ -3,7 +3,10 @@
 For each person of a crop (image pixels): a Gaussian peak at the box centre on the centre heatmap
 (radius from the box size, CenterNet's `gaussian_radius` at overlap 0.7), the distances to the four
 box sides (ltrb, output cells), the sub-cell offset of the centre, the identity class, the 18
-landmarks relative to the centre cell (output cells), and a Gaussian per landmark on its heatmap. Each
+landmarks relative to the centre cell (output cells), and a Gaussian per landmark on its heatmap, of the
+person's radius or `radius` cells if less (CenterNet paints it at the person's radius, which for a person
+100 px wide spreads a landmark's peak over 19 cells and leaves its top flat; a narrow one is a sharp peak,
+as HigherHRNet's fixed sigma of 2 cells at every size). Each
 landmark's offset is set at every cell within `reach` cells of its own (at most the person's Gaussian
 radius): the vector from the cell to the landmark, the nearest landmark of that kind winning where two
 reach the same cell (PersonLab's short-range offsets; CenterNet sets it at the landmark's cell alone,
@@ -21,6 +24,23 @@ from ari_twin.perception.network import LANDMARKS, STRIDE
 
 MAX_PEOPLE = 32  # people per crop with targets (more are ignored)
 LANDMARK_OFFSET_REACH = 3  # cells around a landmark's cell whose offsets point at it (capped by the Gaussian radius)
+LANDMARK_RADIUS = 3  # cells: the landmark heatmaps' Gaussian radius at most (sigma 7/6 cells, 4.7 px)
+
+
+@dataclass(frozen=True)
+class LandmarkEncoding:
+    """How landmarks become targets: offsets set up to `reach` cells around each landmark's cell, and heatmap
+    Gaussians of the person's radius or `radius` cells if less (None: the person's radius, CenterNet's)."""
+
+    reach: int = LANDMARK_OFFSET_REACH
+    radius: int | None = LANDMARK_RADIUS
+
+    def heatmap_radius(self, person_radius: int) -> int:
+        """The Gaussian radius [cells] of a landmark of a person whose centre has `person_radius`."""
+        return person_radius if self.radius is None else min(person_radius, self.radius)
+
+
+DEFAULT_ENCODING = LandmarkEncoding()
 
 
 @dataclass
@@ -101,11 +121,11 @@ def build_targets(
     identities: np.ndarray,
     landmarks: np.ndarray,
     ignored: np.ndarray,
-    reach: int = LANDMARK_OFFSET_REACH,
+    encoding: LandmarkEncoding = DEFAULT_ENCODING,
 ) -> Targets:
     """Targets of a crop of `shape` (H, W) [px] from boxes (N, 4) x0 y0 x1 y1 [px], identities (N,),
-    landmarks (N, 18, 3) x, y [px] and COCO flag, and ignored (N,) bool; landmark offsets set up to
-    `reach` cells around each landmark's cell."""
+    landmarks (N, 18, 3) x, y [px] and COCO flag, and ignored (N,) bool; the landmarks encoded as `encoding`
+    says."""
     h, w = shape[0] // STRIDE, shape[1] // STRIDE
     k = MAX_PEOPLE
     t = Targets(
@@ -137,6 +157,7 @@ def build_targets(
         if slot == k:
             continue
         radius = max(0, int(gaussian_radius(np.ceil(y1 - y0), np.ceil(x1 - x0))))
+        landmark_radius = encoding.heatmap_radius(radius)
         draw_gaussian(t.heatmap[0], (int(cell[0]), int(cell[1])), radius)
         t.index[slot] = cell[1] * w + cell[0]
         t.mask[slot] = 1.0
@@ -151,8 +172,9 @@ def build_targets(
             t.joints_mask[slot, 2 * j : 2 * j + 2] = 1.0
             mark_cell = np.floor(point).astype(int)
             if 0 <= mark_cell[0] < w and 0 <= mark_cell[1] < h:
-                paint_offsets(t.landmark_offset[j], t.landmark_offset_mask[j], nearest[j], point, min(radius, reach))
-                draw_gaussian(t.landmark_heatmap[j], (int(mark_cell[0]), int(mark_cell[1])), radius)
+                reach = min(radius, encoding.reach)
+                paint_offsets(t.landmark_offset[j], t.landmark_offset_mask[j], nearest[j], point, reach)
+                draw_gaussian(t.landmark_heatmap[j], (int(mark_cell[0]), int(mark_cell[1])), landmark_radius)
         slot += 1
     t.ignore[0][t.heatmap[0] > 0] = 0.0  # a person's own peak is always counted
     return t

@@ -27,17 +27,19 @@ from ari_twin.perception.dataset_plan import CAMERAS
 from ari_twin.perception.losses import FairMOTLoss, detection_total
 from ari_twin.perception.mot_data import TrainingCrops, read_image, read_sequence, sequence_folders
 from ari_twin.perception.network import PRESETS, FairMOTNet, NetworkConfig
-from ari_twin.perception.targets import LANDMARK_OFFSET_REACH, build_targets
+from ari_twin.perception.targets import LANDMARK_OFFSET_REACH, LANDMARK_RADIUS, LandmarkEncoding, build_targets
 
 KIND = "FairMOT"
 VALIDATION_FRAMES = 48  # full-resolution validation frames, spread over the validation sequences
 MAX_OFFSET_REACH = 8  # cells
+MAX_LANDMARK_RADIUS = 32  # cells
 
 
 @dataclass(frozen=True, kw_only=True)
 class TrainConfig:
     """A training run: dataset folder, camera, network preset (or a network to start from), crop (H, W) [px],
-    the landmark offsets' reach [cells] (`perception.targets`), batch, steps, learning rate, seed."""
+    the landmark offsets' reach and heatmap radius [cells] (`perception.targets`), batch, steps, learning rate,
+    seed."""
 
     dataset: str
     camera: str = "fisheye"  # which of the dataset's cameras (perception.dataset_plan.CAMERAS)
@@ -46,6 +48,7 @@ class TrainConfig:
     embedding: int = 128
     crop: tuple[int, int] = (224, 384)
     landmark_offset_reach: int | None = None  # cells around a landmark that regress its offset (offset_reach)
+    landmark_radius: int | None = LANDMARK_RADIUS  # landmark Gaussians' radius at most [cells]; None: the person's
     batch: int = 8
     steps: int = 5000
     learning_rate: float = 1e-3
@@ -72,6 +75,9 @@ class TrainConfig:
                 f"landmark_offset_reach {reach} needs a network with an offset per landmark (light-pose): "
                 f"one shared offset map cannot point at several landmarks from a cell"
             )
+        radius = self.landmark_radius
+        if radius is not None and not 0 <= radius <= MAX_LANDMARK_RADIUS:
+            raise ConfigError(f"landmark_radius must be 0..{MAX_LANDMARK_RADIUS} cells or None, got {radius}")
         positive = {"batch": self.batch, "steps": self.steps, "embedding": self.embedding, "threads": self.threads}
         for name, value in positive.items():
             if value < 1:
@@ -87,6 +93,10 @@ class TrainConfig:
         if self.landmark_offset_reach is not None:
             return self.landmark_offset_reach
         return LANDMARK_OFFSET_REACH if self.network_config().offset_per_landmark else 0
+
+    def landmark_encoding(self) -> LandmarkEncoding:
+        """The landmark targets' offset reach and heatmap radius of this run."""
+        return LandmarkEncoding(self.offset_reach(), self.landmark_radius)
 
     def network_config(self) -> NetworkConfig:
         """The preset with this run's embedding size."""
@@ -179,9 +189,9 @@ def _initial_weights(config: TrainConfig) -> dict[str, torch.Tensor] | None:
 
 
 def _validation_batches(
-    dataset: Path, camera: str, frames: int, reach: int
+    dataset: Path, camera: str, frames: int, encoding: LandmarkEncoding
 ) -> list[tuple[torch.Tensor, dict[str, torch.Tensor]]]:
-    """Full-resolution validation frames with their targets (one frame a batch, landmark offsets of `reach`),
+    """Full-resolution validation frames with their targets (one frame a batch, landmarks as `encoding`),
     spread over the sequences."""
     sequences = [read_sequence(f) for f in sequence_folders(dataset, "val", camera)]
     every = [f for s in sequences for f in s.frames]
@@ -192,7 +202,7 @@ def _validation_batches(
         image = read_image(frame.image)
         h, w = (image.shape[0] // 32) * 32, (image.shape[1] // 32) * 32
         targets = build_targets(
-            (h, w), frame.boxes, np.zeros(len(frame.boxes), np.int64), frame.landmarks, ~frame.counted, reach
+            (h, w), frame.boxes, np.zeros(len(frame.boxes), np.int64), frame.landmarks, ~frame.counted, encoding
         )
         tensor = torch.from_numpy(image[:h, :w].copy()).permute(2, 0, 1).float()[None] / 255.0
         batches.append((tensor, {k: torch.from_numpy(v)[None] for k, v in targets.as_dict().items()}))
@@ -204,13 +214,13 @@ def train(config: TrainConfig, out: Path, progress: bool = True) -> dict:
     config.validate()
     dataset = Path(config.dataset)
     train_sequences = [read_sequence(f) for f in sequence_folders(dataset, "train", config.camera)]
-    validation = _validation_batches(dataset, config.camera, VALIDATION_FRAMES, config.offset_reach())
+    validation = _validation_batches(dataset, config.camera, VALIDATION_FRAMES, config.landmark_encoding())
     initial = _initial_weights(config)
     _claim(out, config)
     torch.manual_seed(config.seed)
     torch.set_num_threads(config.threads)
     device = torch.device(config.device)
-    crops = TrainingCrops(train_sequences, config.crop, config.seed, config.offset_reach())
+    crops = TrainingCrops(train_sequences, config.crop, config.seed, config.landmark_encoding())
     net = FairMOTNet(config.network_config()).to(device)
     fresh = []
     if initial is not None:
@@ -282,6 +292,7 @@ def train(config: TrainConfig, out: Path, progress: bool = True) -> dict:
     summary = {
         "config": dataclasses.asdict(config),
         "landmark_offset_reach": config.offset_reach(),  # [cells], as trained
+        "landmark_radius": config.landmark_radius,  # [cells] at most, None: the person's
         "identities": crops.identities,
         "fresh_from_initial_weights": fresh,  # layers that `initial_weights` had in another shape
         "frames": len(crops),

@@ -10,7 +10,13 @@ from ari_twin.base.errors import ConfigError
 from ari_twin.perception.decode import decode
 from ari_twin.perception.losses import FairMOTLoss, focal_loss
 from ari_twin.perception.network import LANDMARKS, PRESETS, FairMOTNet, NetworkConfig, fused_for_inference
-from ari_twin.perception.targets import build_targets, draw_gaussian, gaussian_radius, paint_offsets
+from ari_twin.perception.targets import (
+    LandmarkEncoding,
+    build_targets,
+    draw_gaussian,
+    gaussian_radius,
+    paint_offsets,
+)
 
 
 @pytest.mark.parametrize("preset", ["light", "light-pose", "resnet18", "resnet34"])
@@ -83,6 +89,19 @@ def test_targets_encode_a_person_at_its_centre_cell_and_ignore_the_hidden_one():
     assert t.landmark_heatmap[0].max() == 1.0 and t.landmark_heatmap[5].max() == 0.0
 
 
+@pytest.mark.parametrize(("radius", "support"), [(None, 9), (3, 3), (1, 1), (0, 0)])
+def test_landmark_gaussians_take_the_persons_radius_or_the_cap_if_less(radius, support):
+    box = np.array([[100, 20, 200, 240]], np.float32)  # 25 x 55 cells: the person's radius 9
+    marks = np.zeros((1, LANDMARKS, 3), np.float32)
+    marks[0, 0] = (150.0, 130.0, 2)  # the nose in cell (37, 32)
+    assert int(gaussian_radius(55, 25)) == 9
+    t = build_targets((256, 320), box, np.array([0]), marks, np.array([False]), LandmarkEncoding(radius=radius))
+    rows, cols = np.nonzero(t.landmark_heatmap[0])
+    assert t.landmark_heatmap[0, 32, 37] == 1.0
+    assert max(np.abs(rows - 32).max(), np.abs(cols - 37).max()) == support
+    assert LandmarkEncoding(radius=radius).heatmap_radius(2) == min(2, 2 if radius is None else radius)
+
+
 def test_focal_loss_is_small_for_a_right_map_and_ignores_masked_negatives():
     target = torch.zeros(1, 1, 8, 8)
     target[0, 0, 3, 4] = 1.0
@@ -130,7 +149,7 @@ def _perfect_outputs(t, shape: tuple[int, int], per_landmark: bool = False) -> d
 def test_decoding_perfect_maps_gives_back_the_boxes_and_landmarks(per_landmark, reach):
     boxes = np.array([[8.5, 8.25, 40.0, 72.0], [50.0, 4.0, 90.0, 60.0]], np.float32)
     marks = np.stack([_person(*b) for b in boxes])
-    t = build_targets((64, 96), boxes, np.array([0, 1]), marks, np.array([False, False]), reach)
+    t = build_targets((64, 96), boxes, np.array([0, 1]), marks, np.array([False, False]), LandmarkEncoding(reach))
     (found,) = decode(_perfect_outputs(t, (64, 96), per_landmark))
     order = np.argsort(found.boxes[:, 0])
     np.testing.assert_allclose(found.boxes[order], boxes, atol=1e-4)
@@ -146,7 +165,7 @@ def test_an_offset_per_landmark_places_landmarks_that_share_a_cell_where_one_sha
     boxes = np.array([[20.0, 8.0, 44.0, 60.0]], np.float32)
     marks = _person(*boxes[0])[None]
     marks[0, :5, :2] = [[30.2, 12.3], [29.1, 13.6], [31.7, 13.4], [28.4, 14.9], [31.5, 15.5]]  # a face in one cell
-    t = build_targets((64, 96), boxes, np.array([0]), marks, np.array([False]), reach=0)
+    t = build_targets((64, 96), boxes, np.array([0]), marks, np.array([False]), LandmarkEncoding(reach=0))
     assert (t.landmark_offset_mask[:5].sum(axis=(1, 2, 3)) == 1).all()
     assert len({int(np.flatnonzero(t.landmark_offset_mask[j])[0]) for j in range(5)}) == 1
     targets = {k: torch.from_numpy(v)[None] for k, v in t.as_dict().items()}
@@ -188,7 +207,7 @@ def test_landmark_offsets_point_at_the_nearest_landmark_from_every_cell_within_r
 def test_a_landmark_peak_a_cell_off_decodes_exactly_when_its_offsets_reach_that_far(reach):
     boxes = np.array([[8.0, 8.0, 56.0, 60.0]], np.float32)  # large enough for a Gaussian radius >= 2
     marks = _person(*boxes[0])[None]
-    t = build_targets((64, 96), boxes, np.array([0]), marks, np.array([False]), reach=reach)
+    t = build_targets((64, 96), boxes, np.array([0]), marks, np.array([False]), LandmarkEncoding(reach=reach))
     out = _perfect_outputs(t, (64, 96), per_landmark=True)
     out["landmarks"] = torch.roll(out["landmarks"], shifts=(1, 1), dims=(2, 3))  # every peak one cell off diagonally
     (found,) = decode(out)

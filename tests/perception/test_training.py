@@ -21,7 +21,7 @@ from ari_twin.perception.mot_data import (
     sequence_folders,
 )
 from ari_twin.perception.network import FairMOTNet, NetworkConfig
-from ari_twin.perception.targets import LANDMARK_OFFSET_REACH
+from ari_twin.perception.targets import LANDMARK_OFFSET_REACH, LANDMARK_RADIUS
 from ari_twin.perception.train import TrainConfig, load_network, save_network, train
 from ari_twin.sim.people.avatar import LANDMARK_NAMES
 from tests.perception.synthetic_mot import write_dataset
@@ -163,6 +163,7 @@ def test_fine_tuning_into_a_wider_pose_trunk_keeps_the_encoder_and_starts_the_po
         "trunks.pose.2",
     ]
     assert summary["landmark_offset_reach"] == LANDMARK_OFFSET_REACH  # light-pose: an offset per landmark
+    assert summary["landmark_radius"] == LANDMARK_RADIUS
 
 
 def test_a_network_saved_before_the_pose_trunk_options_loads_with_their_earlier_values(tmp_path):
@@ -206,6 +207,7 @@ def test_the_offset_reach_follows_the_offset_map_unless_set(synthetic):
         ({"device": "cuda:7"}, "not available here"),
         ({"landmark_offset_reach": 2}, "needs a network with an offset per landmark"),
         ({"network": "light-pose", "landmark_offset_reach": 9}, "must be 0..8 cells"),
+        ({"landmark_radius": -1}, "landmark_radius must be 0..32 cells or None"),
     ],
 )
 def test_bad_training_configs_are_refused(change, message, synthetic):
