@@ -5,13 +5,13 @@ For each person of a crop (image pixels): a Gaussian peak at the box centre on t
 box sides (ltrb, output cells), the sub-cell offset of the centre, the identity class, the 18
 landmarks relative to the centre cell (output cells), and a Gaussian per landmark on its heatmap, of the
 person's radius or `radius` cells if less (CenterNet paints it at the person's radius, which for a person
-100 px wide spreads a landmark's peak over 19 cells and leaves its top flat; a narrow one is a sharp peak,
-as HigherHRNet's fixed sigma of 2 cells at every size). Each
-landmark's offset is set at every cell within `reach` cells of its own (at most the person's Gaussian
-radius): the vector from the cell to the landmark, the nearest landmark of that kind winning where two
-reach the same cell (PersonLab's short-range offsets; CenterNet sets it at the landmark's cell alone,
-reach 0). A heatmap peak one or two cells off then still decodes to the landmark itself. People to
-ignore (too hidden or too small) get no positive and mask their region out of the centre heatmap's loss.
+of 100 x 240 px spreads a landmark over 19 cells with a flat top; a narrow one is a sharp peak, as
+HigherHRNet's one sigma of 2 cells at every size). Each landmark's offset is set at every cell within
+`reach` cells of its own (at most the person's Gaussian radius): the vector from the cell to the landmark,
+the nearest landmark of that kind winning where two reach the same cell (PersonLab's short-range offsets;
+CenterNet sets it at the landmark's cell alone, reach 0). A heatmap peak one or two cells off then still
+decodes to the landmark itself. People to ignore (too hidden or too small) get no positive and mask their
+region out of the centre heatmap's loss.
 """
 
 from __future__ import annotations
@@ -157,7 +157,7 @@ def build_targets(
         if slot == k:
             continue
         radius = max(0, int(gaussian_radius(np.ceil(y1 - y0), np.ceil(x1 - x0))))
-        landmark_radius = encoding.heatmap_radius(radius)
+        landmark_radius, reach = encoding.heatmap_radius(radius), min(radius, encoding.reach)
         draw_gaussian(t.heatmap[0], (int(cell[0]), int(cell[1])), radius)
         t.index[slot] = cell[1] * w + cell[0]
         t.mask[slot] = 1.0
@@ -172,7 +172,6 @@ def build_targets(
             t.joints_mask[slot, 2 * j : 2 * j + 2] = 1.0
             mark_cell = np.floor(point).astype(int)
             if 0 <= mark_cell[0] < w and 0 <= mark_cell[1] < h:
-                reach = min(radius, encoding.reach)
                 paint_offsets(t.landmark_offset[j], t.landmark_offset_mask[j], nearest[j], point, reach)
                 draw_gaussian(t.landmark_heatmap[j], (int(mark_cell[0]), int(mark_cell[1])), landmark_radius)
         slot += 1

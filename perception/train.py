@@ -292,7 +292,6 @@ def train(config: TrainConfig, out: Path, progress: bool = True) -> dict:
     summary = {
         "config": dataclasses.asdict(config),
         "landmark_offset_reach": config.offset_reach(),  # [cells], as trained
-        "landmark_radius": config.landmark_radius,  # [cells] at most, None: the person's
         "identities": crops.identities,
         "fresh_from_initial_weights": fresh,  # layers that `initial_weights` had in another shape
         "frames": len(crops),

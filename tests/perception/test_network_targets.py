@@ -89,8 +89,8 @@ def test_targets_encode_a_person_at_its_centre_cell_and_ignore_the_hidden_one():
     assert t.landmark_heatmap[0].max() == 1.0 and t.landmark_heatmap[5].max() == 0.0
 
 
-@pytest.mark.parametrize(("radius", "support"), [(None, 9), (3, 3), (1, 1), (0, 0)])
-def test_landmark_gaussians_take_the_persons_radius_or_the_cap_if_less(radius, support):
+@pytest.mark.parametrize(("radius", "support", "of_radius_2"), [(None, 9, 2), (3, 3, 2), (1, 1, 1), (0, 0, 0)])
+def test_landmark_gaussians_take_the_persons_radius_or_the_cap_if_less(radius, support, of_radius_2):
     box = np.array([[100, 20, 200, 240]], np.float32)  # 25 x 55 cells: the person's radius 9
     marks = np.zeros((1, LANDMARKS, 3), np.float32)
     marks[0, 0] = (150.0, 130.0, 2)  # the nose in cell (37, 32)
@@ -99,7 +99,7 @@ def test_landmark_gaussians_take_the_persons_radius_or_the_cap_if_less(radius, s
     rows, cols = np.nonzero(t.landmark_heatmap[0])
     assert t.landmark_heatmap[0, 32, 37] == 1.0
     assert max(np.abs(rows - 32).max(), np.abs(cols - 37).max()) == support
-    assert LandmarkEncoding(radius=radius).heatmap_radius(2) == min(2, 2 if radius is None else radius)
+    assert LandmarkEncoding(radius=radius).heatmap_radius(2) == of_radius_2
 
 
 def test_focal_loss_is_small_for_a_right_map_and_ignores_masked_negatives():

@@ -163,7 +163,7 @@ def test_fine_tuning_into_a_wider_pose_trunk_keeps_the_encoder_and_starts_the_po
         "trunks.pose.2",
     ]
     assert summary["landmark_offset_reach"] == LANDMARK_OFFSET_REACH  # light-pose: an offset per landmark
-    assert summary["landmark_radius"] == LANDMARK_RADIUS
+    assert summary["config"]["landmark_radius"] == LANDMARK_RADIUS
 
 
 def test_a_network_saved_before_the_pose_trunk_options_loads_with_their_earlier_values(tmp_path):
