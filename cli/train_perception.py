@@ -12,7 +12,7 @@ from pathlib import Path
 from ari_twin.base.argtypes import float_in, input_file, int_in, output_folder
 from ari_twin.perception.dataset_plan import CAMERAS
 from ari_twin.perception.network import PRESETS
-from ari_twin.perception.targets import LANDMARK_OFFSET_REACH, LANDMARK_RADIUS
+from ari_twin.perception.targets import LANDMARK_OFFSET_REACH, LANDMARK_RADIUS, OFFSET_WEIGHTS
 from ari_twin.perception.train import MAX_LANDMARK_RADIUS, MAX_OFFSET_REACH, TrainConfig, train
 
 NAME = "train-perception"
@@ -37,8 +37,8 @@ def _landmark_radius(text: str) -> int | None:
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    """--dataset, --camera, --out, --network, --init, --steps, --batch, --crop, --offset-reach, --landmark-radius,
-    --lr, --seed, --threads, --device."""
+    """--dataset, --camera, --out, --network, --init, --steps, --batch, --crop, --offset-reach, --offset-weights,
+    --landmark-radius, --lr, --seed, --threads, --device."""
     parser.add_argument("--dataset", type=Path, required=True, help="a folder made by `ari-twin dataset`")
     parser.add_argument("--camera", choices=CAMERAS, default="fisheye", help="which camera's sequences")
     parser.add_argument("--out", type=output_folder, required=True, help="run folder (new, or one to resume)")
@@ -60,6 +60,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         default=None,
         help=f"cells around a landmark whose offsets point at it (0: its own cell, as CenterNet; default "
         f"{LANDMARK_OFFSET_REACH} with an offset per landmark, 0 with a shared one)",
+    )
+    parser.add_argument(
+        "--offset-weights",
+        choices=OFFSET_WEIGHTS,
+        default=OFFSET_WEIGHTS[0],
+        help="how the landmark offset loss weighs the cells within reach: by the landmark's heatmap Gaussian "
+        "(default; 1 at its own cell) or uniformly",
     )
     parser.add_argument(
         "--landmark-radius",
@@ -84,6 +91,7 @@ def run(args: argparse.Namespace) -> int:
         embedding=args.embedding,
         crop=args.crop,
         landmark_offset_reach=args.offset_reach,
+        landmark_offset_weights=args.offset_weights,
         landmark_radius=args.landmark_radius,
         batch=args.batch,
         steps=args.steps,

@@ -4,7 +4,9 @@ Centres are the local maxima (3x3) of the centre heatmap above a score; a box is
 its offset, minus/plus the ltrb distances; the embedding is read at the centre and L2-normalised.
 Landmarks follow CenterNet's multi-pose decoding: each is regressed from the centre, then snapped to
 the nearest peak of its own heatmap when that peak lies inside the person's box and scores at least
-LANDMARK_PEAK_SCORE (its score is then the peak's, else 0).
+LANDMARK_PEAK_SCORE (its score is then the peak's, else 0). A snapped landmark is the peak's cell plus its
+offset, then refined: moved to the cell that lands in plus that cell's offset (PersonLab refines its
+keypoints along the offsets the same way; the offsets are trained most closely at the landmark's own cell).
 """
 
 from __future__ import annotations
@@ -101,5 +103,16 @@ def _snap_landmarks(
         & (chosen[..., 1] <= boxes[:, None, 3])
         & torch.isfinite(distance.min(-1).values)
     )
-    landmarks = torch.where(inside[..., None], chosen, regressed)
+    landmarks = torch.where(inside[..., None], _refined(chosen, offset, (heat.shape[-2], heat.shape[-1])), regressed)
     return landmarks, torch.where(inside, chosen_score, torch.zeros_like(chosen_score))
+
+
+def _refined(points: torch.Tensor, offset: torch.Tensor, shape: tuple[int, int]) -> torch.Tensor:
+    """Landmarks (N, 18, 2) [px] moved to their cell plus that cell's offset, from offset (18, 2, h*w) [cells]
+    on maps of `shape` (h, w)."""
+    h, w = shape
+    cells = torch.floor(points / STRIDE)
+    cx, cy = cells[..., 0].clamp(0, w - 1), cells[..., 1].clamp(0, h - 1)
+    index = (cy * w + cx).long().T  # (18, N)
+    moved = torch.stack([cx.T + offset[:, 0].gather(1, index), cy.T + offset[:, 1].gather(1, index)], -1)
+    return moved.transpose(0, 1) * STRIDE

@@ -10,8 +10,10 @@ HigherHRNet's one sigma of 2 cells at every size). Each landmark's offset is set
 `reach` cells of its own (at most the person's Gaussian radius): the vector from the cell to the landmark,
 the nearest landmark of that kind winning where two reach the same cell (PersonLab's short-range offsets;
 CenterNet sets it at the landmark's cell alone, reach 0). A heatmap peak one or two cells off then still
-decodes to the landmark itself. People to ignore (too hidden or too small) get no positive and mask their
-region out of the centre heatmap's loss.
+decodes to the landmark itself. The offset loss weighs each cell by the landmark's Gaussian there (1 at its
+own cell, 0.69 / 0.23 / 0.04 one / two / three cells off at radius 3), or uniformly: uniform weights over 49
+cells left the own cell 1/49 of the loss and its offset less precise than the cell's centre. People to
+ignore (too hidden or too small) get no positive and mask their region out of the centre heatmap's loss.
 """
 
 from __future__ import annotations
@@ -20,20 +22,28 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ari_twin.base.errors import ConfigError
 from ari_twin.perception.network import LANDMARKS, STRIDE
 
 MAX_PEOPLE = 32  # people per crop with targets (more are ignored)
 LANDMARK_OFFSET_REACH = 3  # cells around a landmark's cell whose offsets point at it (capped by the Gaussian radius)
 LANDMARK_RADIUS = 3  # cells: the landmark heatmaps' Gaussian radius at most (sigma 7/6 cells, 4.7 px)
+OFFSET_WEIGHTS = ("gaussian", "uniform")  # how the landmark offset loss weighs the cells within reach
 
 
 @dataclass(frozen=True)
 class LandmarkEncoding:
-    """How landmarks become targets: offsets set up to `reach` cells around each landmark's cell, and heatmap
-    Gaussians of the person's radius or `radius` cells if less (None: the person's radius, CenterNet's)."""
+    """How landmarks become targets: offsets set up to `reach` cells around each landmark's cell, weighted in
+    the loss by the landmark's heatmap Gaussian ("gaussian") or not ("uniform"), and heatmap Gaussians of the
+    person's radius or `radius` cells if less (None: the person's radius, CenterNet's)."""
 
     reach: int = LANDMARK_OFFSET_REACH
     radius: int | None = LANDMARK_RADIUS
+    offset_weights: str = OFFSET_WEIGHTS[0]
+
+    def __post_init__(self) -> None:
+        if self.offset_weights not in OFFSET_WEIGHTS:
+            raise ConfigError(f"unknown offset_weights '{self.offset_weights}'; valid: {', '.join(OFFSET_WEIGHTS)}")
 
     def heatmap_radius(self, person_radius: int) -> int:
         """The Gaussian radius [cells] of a landmark of a person whose centre has `person_radius`."""
@@ -58,7 +68,7 @@ class Targets:
     joints: np.ndarray  # (K, 36) landmark - centre cell [cells]
     joints_mask: np.ndarray  # (K, 36)
     landmark_offset: np.ndarray  # (18, 2, h, w) landmark - cell [cells], near each landmark
-    landmark_offset_mask: np.ndarray  # (18, 1, h, w) 1 where landmark_offset is set
+    landmark_offset_mask: np.ndarray  # (18, 1, h, w) the offset loss's weight where landmark_offset is set, else 0
 
     def as_dict(self) -> dict[str, np.ndarray]:
         """The arrays by name (for collation)."""
@@ -79,10 +89,14 @@ def gaussian_radius(height: float, width: float, min_overlap: float = 0.7) -> fl
     return float(min(r1, r2, r3))
 
 
+def gaussian_sigma(radius: int) -> float:
+    """CenterNet's sigma [cells] of a Gaussian of `radius` cells: the diameter / 6."""
+    return (2 * radius + 1) / 6
+
+
 def draw_gaussian(heatmap: np.ndarray, centre: tuple[int, int], radius: int) -> None:
     """Max-paint a Gaussian (sigma = diameter / 6) of the given radius at integer centre (x, y), in place."""
-    diameter = 2 * radius + 1
-    sigma = diameter / 6
+    sigma = gaussian_sigma(radius)
     y, x = np.ogrid[-radius : radius + 1, -radius : radius + 1]
     gaussian = np.exp(-(x * x + y * y) / (2 * sigma * sigma))
     cx, cy = centre
@@ -96,10 +110,13 @@ def draw_gaussian(heatmap: np.ndarray, centre: tuple[int, int], radius: int) -> 
     np.maximum(region, patch, out=region)
 
 
-def paint_offsets(offset: np.ndarray, mask: np.ndarray, nearest: np.ndarray, point: np.ndarray, reach: int) -> None:
+def paint_offsets(
+    offset: np.ndarray, mask: np.ndarray, nearest: np.ndarray, point: np.ndarray, reach: int, sigma: float | None = None
+) -> None:
     """Set, in place, the offset (2, h, w) [cells] from each cell within `reach` cells of the cell of `point`
     (x, y) [cells] to the point, where the point is nearer the cell's centre than any painted before (squared
-    distances in `nearest` (h, w)); `mask` (1, h, w) marks the cells set."""
+    distances in `nearest` (h, w)); `mask` (1, h, w) gets the cells' loss weights: a Gaussian of `sigma` [cells]
+    around the point's cell, or 1 if sigma is None."""
     h, w = nearest.shape
     cx, cy = (int(v) for v in np.floor(point))
     x0, x1, y0, y1 = max(cx - reach, 0), min(cx + reach + 1, w), max(cy - reach, 0), min(cy + reach + 1, h)
@@ -112,7 +129,8 @@ def paint_offsets(offset: np.ndarray, mask: np.ndarray, nearest: np.ndarray, poi
     nearest[y0:y1, x0:x1][closer] = squared[closer]
     offset[0, y0:y1, x0:x1][closer] = dx[closer]
     offset[1, y0:y1, x0:x1][closer] = dy[closer]
-    mask[0, y0:y1, x0:x1][closer] = 1.0
+    weight = np.ones_like(squared) if sigma is None else np.exp(-((xs - cx) ** 2 + (ys - cy) ** 2) / (2 * sigma**2))
+    mask[0, y0:y1, x0:x1][closer] = weight[closer]
 
 
 def build_targets(
@@ -158,6 +176,7 @@ def build_targets(
             continue
         radius = max(0, int(gaussian_radius(np.ceil(y1 - y0), np.ceil(x1 - x0))))
         landmark_radius, reach = encoding.heatmap_radius(radius), min(radius, encoding.reach)
+        weight_sigma = gaussian_sigma(landmark_radius) if encoding.offset_weights == "gaussian" else None
         draw_gaussian(t.heatmap[0], (int(cell[0]), int(cell[1])), radius)
         t.index[slot] = cell[1] * w + cell[0]
         t.mask[slot] = 1.0
@@ -172,7 +191,7 @@ def build_targets(
             t.joints_mask[slot, 2 * j : 2 * j + 2] = 1.0
             mark_cell = np.floor(point).astype(int)
             if 0 <= mark_cell[0] < w and 0 <= mark_cell[1] < h:
-                paint_offsets(t.landmark_offset[j], t.landmark_offset_mask[j], nearest[j], point, reach)
+                paint_offsets(t.landmark_offset[j], t.landmark_offset_mask[j], nearest[j], point, reach, weight_sigma)
                 draw_gaussian(t.landmark_heatmap[j], (int(mark_cell[0]), int(mark_cell[1])), landmark_radius)
         slot += 1
     t.ignore[0][t.heatmap[0] > 0] = 0.0  # a person's own peak is always counted

@@ -27,7 +27,13 @@ from ari_twin.perception.dataset_plan import CAMERAS
 from ari_twin.perception.losses import FairMOTLoss, detection_total
 from ari_twin.perception.mot_data import TrainingCrops, read_image, read_sequence, sequence_folders
 from ari_twin.perception.network import PRESETS, FairMOTNet, NetworkConfig
-from ari_twin.perception.targets import LANDMARK_OFFSET_REACH, LANDMARK_RADIUS, LandmarkEncoding, build_targets
+from ari_twin.perception.targets import (
+    LANDMARK_OFFSET_REACH,
+    LANDMARK_RADIUS,
+    OFFSET_WEIGHTS,
+    LandmarkEncoding,
+    build_targets,
+)
 
 KIND = "FairMOT"
 VALIDATION_FRAMES = 48  # full-resolution validation frames, spread over the validation sequences
@@ -38,8 +44,8 @@ MAX_LANDMARK_RADIUS = 32  # cells
 @dataclass(frozen=True, kw_only=True)
 class TrainConfig:
     """A training run: dataset folder, camera, network preset (or a network to start from), crop (H, W) [px],
-    the landmark offsets' reach and heatmap radius [cells] (`perception.targets`), batch, steps, learning rate,
-    seed."""
+    the landmark offsets' reach [cells] and loss weights and the heatmap radius [cells] (`perception.targets`),
+    batch, steps, learning rate, seed."""
 
     dataset: str
     camera: str = "fisheye"  # which of the dataset's cameras (perception.dataset_plan.CAMERAS)
@@ -48,6 +54,7 @@ class TrainConfig:
     embedding: int = 128
     crop: tuple[int, int] = (224, 384)
     landmark_offset_reach: int | None = None  # cells around a landmark that regress its offset (offset_reach)
+    landmark_offset_weights: str = OFFSET_WEIGHTS[0]  # "gaussian": the landmark's Gaussian; "uniform"
     landmark_radius: int | None = LANDMARK_RADIUS  # landmark Gaussians' radius at most [cells]; None: the person's
     batch: int = 8
     steps: int = 5000
@@ -75,6 +82,10 @@ class TrainConfig:
                 f"landmark_offset_reach {reach} needs a network with an offset per landmark (light-pose): "
                 f"one shared offset map cannot point at several landmarks from a cell"
             )
+        if self.landmark_offset_weights not in OFFSET_WEIGHTS:
+            raise ConfigError(
+                f"unknown landmark_offset_weights '{self.landmark_offset_weights}'; valid: {', '.join(OFFSET_WEIGHTS)}"
+            )
         radius = self.landmark_radius
         if radius is not None and not 0 <= radius <= MAX_LANDMARK_RADIUS:
             raise ConfigError(f"landmark_radius must be 0..{MAX_LANDMARK_RADIUS} cells or None, got {radius}")
@@ -95,8 +106,8 @@ class TrainConfig:
         return LANDMARK_OFFSET_REACH if self.network_config().offset_per_landmark else 0
 
     def landmark_encoding(self) -> LandmarkEncoding:
-        """The landmark targets' offset reach and heatmap radius of this run."""
-        return LandmarkEncoding(self.offset_reach(), self.landmark_radius)
+        """The landmark targets' offset reach and weights and heatmap radius of this run."""
+        return LandmarkEncoding(self.offset_reach(), self.landmark_radius, self.landmark_offset_weights)
 
     def network_config(self) -> NetworkConfig:
         """The preset with this run's embedding size."""

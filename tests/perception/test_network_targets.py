@@ -8,7 +8,7 @@ import torch
 
 from ari_twin.base.errors import ConfigError
 from ari_twin.perception.decode import decode
-from ari_twin.perception.losses import FairMOTLoss, focal_loss
+from ari_twin.perception.losses import FairMOTLoss, focal_loss, masked_l1
 from ari_twin.perception.network import LANDMARKS, PRESETS, FairMOTNet, NetworkConfig, fused_for_inference
 from ari_twin.perception.targets import (
     LandmarkEncoding,
@@ -100,6 +100,33 @@ def test_landmark_gaussians_take_the_persons_radius_or_the_cap_if_less(radius, s
     assert t.landmark_heatmap[0, 32, 37] == 1.0
     assert max(np.abs(rows - 32).max(), np.abs(cols - 37).max()) == support
     assert LandmarkEncoding(radius=radius).heatmap_radius(2) == of_radius_2
+
+
+def test_offset_loss_weights_are_the_landmarks_gaussian_or_uniform():
+    box = np.array([[100, 20, 200, 240]], np.float32)  # the person's radius 9: reach and landmark radius 3
+    marks = np.zeros((1, LANDMARKS, 3), np.float32)
+    marks[0, 0] = (150.0, 130.0, 2)  # the nose in cell (37, 32)
+    weighted = build_targets((256, 320), box, np.array([0]), marks, np.array([False]))
+    weight = weighted.landmark_offset_mask[0, 0]
+    sigma = 7 / 6  # radius 3: diameter 7 / 6
+    expected = {(32, 37): 1.0, (32, 38): np.exp(-1 / (2 * sigma**2)), (34, 37): np.exp(-4 / (2 * sigma**2))}
+    for cell, value in expected.items():
+        assert weight[cell] == pytest.approx(value, rel=1e-6)
+    assert weight[32, 38] == pytest.approx(0.6926, abs=1e-4) and weight[29, 34] == pytest.approx(0.0013, abs=1e-4)
+    np.testing.assert_allclose(weight, weighted.landmark_heatmap[0], rtol=1e-6)  # one person: its Gaussian
+    uniform = build_targets(
+        (256, 320), box, np.array([0]), marks, np.array([False]), LandmarkEncoding(offset_weights="uniform")
+    )
+    assert set(np.unique(uniform.landmark_offset_mask[0])) == {0.0, 1.0}
+    np.testing.assert_array_equal(uniform.landmark_offset_mask[0, 0] > 0, weight > 0)  # the same 7 x 7 cells
+    with pytest.raises(ConfigError, match="unknown offset_weights 'cosine'; valid: gaussian, uniform"):
+        LandmarkEncoding(offset_weights="cosine")
+
+
+def test_a_weighted_masked_l1_is_the_weighted_mean_error():
+    prediction, target = torch.tensor([[1.0, 4.0, 9.0]]), torch.zeros(1, 3)
+    weight = torch.tensor([[1.0, 0.5, 0.0]])
+    assert float(masked_l1(prediction, target, weight)) == pytest.approx((1.0 + 2.0) / 1.5)
 
 
 def test_focal_loss_is_small_for_a_right_map_and_ignores_masked_negatives():
@@ -213,6 +240,23 @@ def test_a_landmark_peak_a_cell_off_decodes_exactly_when_its_offsets_reach_that_
     (found,) = decode(out)
     error = np.abs(found.landmarks[0] - marks[0, :, :2])[marks[0, :, 2] > 0].max()
     assert (error < 1e-4) if reach >= 1 else (error > 1.0)
+
+
+def test_a_landmark_read_off_a_neighbouring_cell_is_refined_by_its_own_cells_offset():
+    boxes = np.array([[8.0, 8.0, 56.0, 60.0]], np.float32)
+    marks = _person(*boxes[0])[None]
+    t = build_targets((64, 96), boxes, np.array([0]), marks, np.array([False]), LandmarkEncoding(reach=1))
+    out = _perfect_outputs(t, (64, 96), per_landmark=True)
+    out["landmarks"] = torch.roll(out["landmarks"], shifts=(1, 1), dims=(2, 3))  # every peak one cell off diagonally
+    own = torch.from_numpy(t.landmark_heatmap == 1)  # (18, h, w): each landmark's own cell
+    offsets = out["landmark_offset"].view(LANDMARKS, 2, *own.shape[1:])
+    points = torch.from_numpy(marks[0, :, :2] / 4)  # [cells]
+    halfway = 0.5 * (torch.floor(points) + 0.5 - points)  # (18, 2): halfway to the own cell's centre, still in it
+    drift = torch.where(own[:, None], 0.0, halfway[:, :, None, None])  # the neighbours' offsets off by that
+    out["landmark_offset"] = (offsets + drift).view(1, 2 * LANDMARKS, *own.shape[1:])
+    (found,) = decode(out)
+    visible = marks[0, :, 2] > 0
+    assert np.abs(found.landmarks[0] - marks[0, :, :2])[visible].max() < 1e-4  # the own cell's exact offset
 
 
 def test_the_loss_falls_with_training_on_one_crop():

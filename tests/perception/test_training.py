@@ -208,6 +208,7 @@ def test_the_offset_reach_follows_the_offset_map_unless_set(synthetic):
         ({"landmark_offset_reach": 2}, "needs a network with an offset per landmark"),
         ({"network": "light-pose", "landmark_offset_reach": 9}, "must be 0..8 cells"),
         ({"landmark_radius": -1}, "landmark_radius must be 0..32 cells or None"),
+        ({"landmark_offset_weights": "cosine"}, "unknown landmark_offset_weights 'cosine'; valid: gaussian, uniform"),
     ],
 )
 def test_bad_training_configs_are_refused(change, message, synthetic):
