@@ -2,8 +2,9 @@
 
 Detection: CenterNet focal loss on the centre heatmap, L1 on the ltrb box (weight 0.1) and centre
 offset; pose (CenterNet multi-pose): L1 on the landmarks relative to the centre, focal loss on the
-landmark heatmaps, L1 on their offsets at the cells near each landmark (each landmark's own offset map,
-when the network has one per landmark, else the shared one against every landmark's target).
+landmark heatmaps, L1 on their offsets at the cells near each landmark, a mean weighted by the targets'
+offset mask (the landmark's Gaussian, or 1: `perception.targets`) (each landmark's own offset map, when the
+network has one per landmark, else the shared one against every landmark's target).
 Identity: the embedding at each centre, L2-normalised and scaled by sqrt(2) log(nID - 1), classified over
 the training identities with cross-entropy.
 Total (FairMOT eq. 7): 0.5 (exp(-s_det) L_det + exp(-s_id) L_id + s_det + s_id), s learned,
@@ -48,7 +49,7 @@ def landmark_offset_loss(prediction: torch.Tensor, target: torch.Tensor, mask: t
 
 
 def masked_l1(prediction: torch.Tensor, target: torch.Tensor, mask: torch.Tensor) -> torch.Tensor:
-    """Sum |prediction - target| over masked entries / number of masked entries; mask broadcasts."""
+    """The mean of |prediction - target| weighted by mask (0 where unset; 0/1 or weights), which broadcasts."""
     mask = mask.expand_as(target) if mask.shape != target.shape else mask
     return (torch.abs(prediction - target) * mask).sum() / mask.sum().clamp(min=1e-4)
 
