@@ -6,7 +6,8 @@ distractors: a track box matched (Hungarian on IoU >= 0.5) to a "don't care" per
 0.25 or box height < 24 px) is dropped, then the don't-care people are dropped.
 Detection AP50 and keypoint OKS AP: `pycocotools`' COCOeval with the don't-care people as `iscrowd`
 regions (detections on them count neither way), full boxes, and OKS sigmas for the 18 landmarks: COCO's
-17 (Ruggero Ronchi and Perona 2017) in our order, and the neck at the shoulders' 0.079.
+17 (Ruggero Ronchi and Perona 2017) in our order, and the neck at the shoulders' 0.079. A box result is
+ranked by its detection score, a pose result by its pose score (`pose_scores`).
 """
 
 from __future__ import annotations
@@ -34,6 +35,19 @@ _COCO_SIGMAS = {
     "ankle": 0.089,
     "neck": 0.079,
 }
+
+
+# Landmarks scored at least this count towards their person's pose score (HRNet's rescoring, Sun et al.
+# 2019, uses 0.2; 0.3 scored best on the validation worlds: OKS AP 0.426 unrescored, 0.436 at 0.2, 0.439 at 0.3).
+CONFIDENT_LANDMARK_SCORE = 0.3
+
+
+def pose_scores(scores: np.ndarray, landmark_scores: np.ndarray) -> np.ndarray:
+    """Pose scores (N,) of N people: the detection score (N,) times the mean of the landmark scores (N, 18)
+    at or above CONFIDENT_LANDMARK_SCORE (0 where none is), as top-down pose estimators rescore a person."""
+    confident = landmark_scores >= CONFIDENT_LANDMARK_SCORE
+    mean = (landmark_scores * confident).sum(axis=1) / np.maximum(confident.sum(axis=1), 1)
+    return scores * mean
 
 
 def oks_sigmas(names: tuple[str, ...]) -> np.ndarray:
@@ -123,9 +137,15 @@ def tracking_metrics(sequences: dict[str, tuple[list[FrameLabels], list[FrameTra
 
 
 def coco_documents(
-    truth: list[FrameLabels], outputs: list[FrameTracks], names: tuple[str, ...]
+    truth: list[FrameLabels],
+    outputs: list[FrameTracks],
+    names: tuple[str, ...],
+    keypoints: bool,
+    pose_scored: bool = True,
 ) -> tuple[dict, list[dict]]:
-    """COCO ground truth (full boxes; don't-care people as iscrowd) and results for a list of frames."""
+    """COCO ground truth (full boxes; don't-care people as iscrowd) and results for a list of frames: boxes
+    with their scores, or with keypoints=True poses with their pose scores (pose_scored=False: their
+    detection scores, the ranking before session 19)."""
     images: list[dict] = []
     annotations: list[dict] = []
     results: list[dict] = []
@@ -146,32 +166,37 @@ def coco_documents(
                     "num_keypoints": int((marks[:, 2] > 0).sum()),
                 }
             )
+        scores = pose_scores(out.scores, out.landmark_scores) if keypoints and pose_scored else out.scores
         for k in range(len(out.scores)):
             x0, y0, x1, y1 = (float(v) for v in out.boxes[k])
-            keypoints = np.column_stack([out.landmarks[k], out.landmark_scores[k]]) if len(out.landmarks) else None
             result = {
                 "image_id": image_id,
                 "category_id": 1,
                 "bbox": [x0, y0, x1 - x0, y1 - y0],
-                "score": float(out.scores[k]),
+                "score": float(scores[k]),
             }
-            if keypoints is not None:
-                result["keypoints"] = keypoints.ravel().tolist()
+            if keypoints:
+                result["keypoints"] = np.column_stack([out.landmarks[k], out.landmark_scores[k]]).ravel().tolist()
             results.append(result)
     category = {"id": 1, "name": "person", "keypoints": list(names), "skeleton": []}
     return {"images": images, "annotations": annotations, "categories": [category]}, results
 
 
-def coco_ap(truth: list[FrameLabels], outputs: list[FrameTracks], names: tuple[str, ...], keypoints: bool) -> dict:
-    """AP, AP50, AP75 and AR (max 100) of boxes, or with keypoints=True of OKS on the 18 landmarks; and COCO's AP
-    by the person's box area [px^2]: "AP_small" (< 32^2, boxes only: COCO labels no keypoints on small people),
-    "AP_medium" (32^2 to 96^2), "AP_large" (> 96^2), None where the range holds nobody."""
+def coco_ap(
+    truth: list[FrameLabels],
+    outputs: list[FrameTracks],
+    names: tuple[str, ...],
+    keypoints: bool,
+    pose_scored: bool = True,
+) -> dict:
+    """AP, AP50, AP75 and AR (max 100) of boxes, or with keypoints=True of OKS on the 18 landmarks (poses ranked
+    by pose score, or by detection score with pose_scored=False); and COCO's AP by the person's box area [px^2]:
+    "AP_small" (< 32^2, boxes only: COCO labels no keypoints on small people), "AP_medium" (32^2 to 96^2),
+    "AP_large" (> 96^2), None where the range holds nobody."""
     from pycocotools.coco import COCO  # here, as trackeval above
     from pycocotools.cocoeval import COCOeval
 
-    gt_doc, results = coco_documents(truth, outputs, names)
-    if keypoints:
-        results = [r for r in results if "keypoints" in r]
+    gt_doc, results = coco_documents(truth, outputs, names, keypoints, pose_scored)
     by_area = ("AP_medium", "AP_large") if keypoints else ("AP_small", "AP_medium", "AP_large")
     if not results:
         return {"AP": 0.0, "AP50": 0.0, "AP75": 0.0, "AR": 0.0, **dict.fromkeys(by_area, 0.0)}

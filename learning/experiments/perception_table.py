@@ -4,7 +4,8 @@ Run: `python -m ari_twin.learning.experiments.perception_table --dataset data/tw
 [--weights W] [--earlier-weights W0] [--out results/perception]`. Rows, all on the same frames:
 - ours (detection + re-ID + landmarks, JDE / FairMOT tracker); ours with IoU-only association;
   ground-truth boxes with our tracker (association upper bound); with --earlier-weights, another network of
-  ours (e.g. the one committed before) with the same tracker, its keypoint OKS AP paired with ours per sequence;
+  ours (e.g. the one committed before) with the same tracker, its keypoint OKS AP paired with ours per sequence
+  (and ours paired with itself, poses ranked by detection score instead of pose score);
 - COCO SSD-MobileNetV2 trained on real photographs, on the raw fisheye and on a 120-degree pinhole view
   undistorted from it, with the IoU-only tracker (it has no embeddings);
 - MoveNet Lightning against ours on the frames with exactly one counted person (keypoint OKS AP).
@@ -105,14 +106,22 @@ def network_row(report: dict) -> dict:
     }
 
 
-def keypoint_ap_paired(runs: list[SequenceRun], earlier: list[SequenceRun]) -> dict:
-    """Keypoint OKS AP of ours and of another network per sequence with someone to count, paired."""
-    values: dict[str, list[float]] = {"ours": [], "earlier": []}
-    for run, other in zip(runs, earlier):
-        if any(f.counted.any() for f in run.truth):
-            for name, found in (("ours", run.detections), ("earlier", other.detections)):
-                values[name].append(coco_ap(run.truth, as_outputs(found), LANDMARK_NAMES, keypoints=True)["AP"])
-    return {**values, "ours vs earlier": paired_comparison(np.array(values["ours"]), np.array(values["earlier"]))}
+def keypoint_ap_per_sequence(runs: list[SequenceRun], pose_scored: bool = True) -> list[float]:
+    """Keypoint OKS AP of each sequence with someone to count (poses ranked as `coco_ap` ranks them)."""
+    return [
+        coco_ap(run.truth, as_outputs(run.detections), LANDMARK_NAMES, keypoints=True, pose_scored=pose_scored)["AP"]
+        for run in runs
+        if any(f.counted.any() for f in run.truth)
+    ]
+
+
+def keypoint_ap_paired(ours: list[float], other: list[float], other_name: str) -> dict:
+    """Per-sequence keypoint OKS AP of ours and of another reading, paired."""
+    return {
+        "ours": ours,
+        other_name: other,
+        f"ours vs {other_name}": paired_comparison(np.array(ours), np.array(other)),
+    }
 
 
 def paired_tests(runs: list[SequenceRun], rows_frames: dict[str, tuple[dict, TrackerConfig]]) -> dict:
@@ -178,6 +187,10 @@ def main(argv: list[str] | None = None) -> None:
         "ours, IoU only": ({r.name: r.detections for r in runs}, IOU_ONLY),
         "ground-truth boxes + our tracker": ({r.name: truth_detections(r) for r in runs}, TrackerConfig()),
     }
+    keypoint_ap = keypoint_ap_per_sequence(runs)
+    by_pose_score = keypoint_ap_paired(
+        keypoint_ap, keypoint_ap_per_sequence(runs, pose_scored=False), "by detection score"
+    )
     keypoints_paired = None
     if args.earlier_weights is not None:
         earlier_runs = network_runs(args.dataset, args.split, args.earlier_weights)
@@ -185,7 +198,7 @@ def main(argv: list[str] | None = None) -> None:
         name = f"ours, earlier network ({args.earlier_weights.name})"
         rows[name] = network_row(earlier)
         compared[name] = ({r.name: r.detections for r in earlier_runs}, TrackerConfig())
-        keypoints_paired = keypoint_ap_paired(runs, earlier_runs)
+        keypoints_paired = keypoint_ap_paired(keypoint_ap, keypoint_ap_per_sequence(earlier_runs), "earlier")
     notes = []
     try:
         from ari_twin.perception.baselines import MoveNetLightning, SSDMobileNet
@@ -207,6 +220,7 @@ def main(argv: list[str] | None = None) -> None:
         "single_person_keypoints": pose,
         "paired_over_sequences": paired_tests(runs, compared),
         "keypoint_ap_paired_with_earlier": keypoints_paired,
+        "keypoint_ap_pose_vs_detection_score": by_pose_score,
         "notes": notes,
         "wall_s": round(time.perf_counter() - start, 1),
     }

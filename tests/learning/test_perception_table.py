@@ -51,6 +51,8 @@ def test_an_earlier_network_gets_a_row_and_its_keypoint_ap_is_paired_with_ours(t
     paired = report["keypoint_ap_paired_with_earlier"]
     assert len(paired["ours"]) == 2 and paired["ours"] == paired["earlier"]
     assert paired["ours vs earlier"]["mean_difference"] == 0.0
+    ranking = report["keypoint_ap_pose_vs_detection_score"]  # ours again, its poses ranked the old way
+    assert ranking["ours"] == paired["ours"] and len(ranking["by detection score"]) == 2
     assert "ours vs ours, earlier network (same.pt)" in report["paired_over_sequences"]["IDF1"]
 
 

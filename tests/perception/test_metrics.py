@@ -8,7 +8,7 @@ import torch
 
 from ari_twin.perception.decode import Detections
 from ari_twin.perception.evaluate import breakdown, evaluate_network, landmarks_seen
-from ari_twin.perception.metrics import FrameTracks, coco_ap, oks_sigmas, tracking_metrics
+from ari_twin.perception.metrics import FrameTracks, coco_ap, oks_sigmas, pose_scores, tracking_metrics
 from ari_twin.perception.mot_data import FrameLabels
 from ari_twin.perception.network import FairMOTNet, NetworkConfig
 from ari_twin.perception.train import save_network
@@ -75,6 +75,32 @@ def test_box_and_keypoint_ap_known_values():
     )
     assert coco_ap(truth, [half], LANDMARK_NAMES, keypoints=False)["AP50"] == pytest.approx(0.5, abs=0.01)
     assert oks_sigmas(("left_wrist", "neck", "nose")).tolist() == [0.062, 0.079, 0.026]
+
+
+def test_pose_scores_weigh_the_detection_by_its_confident_landmarks():
+    landmark_scores = np.zeros((3, 18))
+    landmark_scores[0, :2] = [0.9, 0.5]  # the rest below 0.3: left out of the mean
+    landmark_scores[0, 2:] = 0.29
+    landmark_scores[1] = 0.3
+    scores = pose_scores(np.array([0.8, 0.5, 0.9]), landmark_scores)
+    np.testing.assert_allclose(scores, [0.8 * 0.7, 0.5 * 0.3, 0.0])
+
+
+def test_poses_are_ranked_by_pose_score_and_boxes_by_detection_score():
+    truth = [_frame([A], [1])]
+    marks = truth[0].landmarks[0, :, :2].astype(float)
+    # the surer box holds a wrong pose with unsure landmarks; the less sure box the right pose, surely
+    found = FrameTracks(
+        np.array([A, A], float),
+        np.array([1, 2]),
+        np.array([0.9, 0.5]),
+        np.stack([marks + 30.0, marks]),
+        np.stack([np.full(18, 0.1), np.full(18, 0.8)]),
+    )
+    assert coco_ap(truth, [found], LANDMARK_NAMES, keypoints=True)["AP"] == pytest.approx(1.0)
+    assert coco_ap(truth, [found], LANDMARK_NAMES, keypoints=False)["AP50"] == pytest.approx(1.0)
+    by_detection = coco_ap(truth, [found], LANDMARK_NAMES, keypoints=True, pose_scored=False)
+    assert by_detection["AP"] == pytest.approx(0.5, abs=0.01)
 
 
 def test_breakdown_counts_recall_by_distance_and_precision():
