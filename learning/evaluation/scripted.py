@@ -218,6 +218,7 @@ BEST_FIXED = {
     "gaze-mlp": "rate:0,1",
     "gaze-mlp-normalised": "rate:-1,1",
     "nav-convex": "go-to-goal:0.6",
+    "nav-convex-robot-frame": "go-to-goal-stop:1",
 }
 
 

@@ -3,7 +3,8 @@
 Each family names an environment with its options, a task family, and D6.5's latent size d and RBF
 units k. Meta-training and meta-test tasks come from fixed seeds (1000 and 2000), the same for every
 method and experiment. Variants beside D6.5's three: gaze convex with D6.5's own camera ("d6.5" scene:
-0.4 x 0.3 of the scene, t_p in frames) and gaze MLP fed components scaled to [0, 1] by their ranges.
+0.4 x 0.3 of the scene, t_p in frames), gaze MLP fed components scaled to [0, 1] by their ranges, and
+navigation observed in ARI's frame (people and goal relative to the robot, x ahead, y left).
 """
 
 from __future__ import annotations
@@ -50,6 +51,7 @@ FAMILIES = {
     "gaze-mlp": RewardFamily("gaze", "mlp", 3, 9, 1.0),
     "gaze-mlp-normalised": RewardFamily("gaze", "mlp", 3, 9, 1.0, {"normalised_components": True}),
     "nav-convex": RewardFamily("social-nav", "convex", 5, 5, 5.0),
+    "nav-convex-robot-frame": RewardFamily("social-nav", "convex", 5, 5, 5.0, {"frame": "robot"}),
 }
 
 
