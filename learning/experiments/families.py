@@ -1,8 +1,8 @@
 """The reward-family experiments on the ARI environments (D6.5 section 5.1.3) and their fixed tasks.
 
 Each family names an environment with its options, a task family, and D6.5's latent size d and RBF
-units k. Meta-training and meta-test tasks come from fixed seeds (1000 and 2000), the same for every
-method and experiment. Variants beside D6.5's three: gaze convex with D6.5's own camera ("d6.5" scene:
+units k. Meta-training, meta-test and validation tasks come from fixed seeds (1000, 2000 and 3000), the same
+for every method and experiment. Variants beside D6.5's three: gaze convex with D6.5's own camera ("d6.5" scene:
 0.4 x 0.3 of the scene, t_p in frames), gaze MLP fed components scaled to [0, 1] by their ranges, and
 navigation observed in ARI's frame (people and goal relative to the robot, x ahead, y left).
 """
@@ -19,7 +19,7 @@ from ari_twin.learning.envs import ari_env_class, make_ari_env
 from ari_twin.learning.envs.reward_families import Task, sample_tasks
 from ari_twin.learning.envs.twin_env import TwinEnv
 
-TRAIN_TASK_SEED, TEST_TASK_SEED = 1000, 2000
+TRAIN_TASK_SEED, TEST_TASK_SEED, VALIDATION_TASK_SEED = 1000, 2000, 3000
 
 
 @dataclass(frozen=True)
@@ -39,8 +39,8 @@ class RewardFamily:
         return make_ari_env(self.env, family=self.family, **{**self.options, **options})
 
     def tasks(self, count: int, split: str) -> list[Task]:
-        """The first `count` meta-training ("train") or meta-test ("test") tasks."""
-        seed = {"train": TRAIN_TASK_SEED, "test": TEST_TASK_SEED}[split]
+        """The first `count` meta-training ("train"), meta-test ("test") or checkpoint-choosing ("validation") tasks."""
+        seed = {"train": TRAIN_TASK_SEED, "test": TEST_TASK_SEED, "validation": VALIDATION_TASK_SEED}[split]
         components = len(ari_env_class(self.env).components)
         return sample_tasks(self.family, np.random.default_rng(seed), components, count)
 

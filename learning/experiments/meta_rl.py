@@ -14,6 +14,7 @@ tasks and the mean KL divergence of the posterior to the prior N(0, 1).
 
 from __future__ import annotations
 
+import copy
 import dataclasses
 import time
 from collections.abc import Callable
@@ -25,7 +26,7 @@ import torch
 from tqdm import tqdm
 
 from ari_twin.learning.envs.task_conditioned import TaskConditionedEnv
-from ari_twin.learning.evaluation.episodes import kept_generator, run_episode, world_seeds
+from ari_twin.learning.evaluation.episodes import Split, kept_generator, run_episode, world_seeds
 from ari_twin.learning.evaluation.policies import LatentPolicy, adapt
 from ari_twin.learning.experiments.rollouts import action_scale, rollout, transition_vector
 from ari_twin.learning.experiments.tensorboard import log_scalars
@@ -65,6 +66,9 @@ class MetaConfig:
     """Common evaluation worlds per test task of the final meta-test (and of SAC-200)."""
     curve_worlds: int = 1
     """Common evaluation worlds per test task of the meta-tests along the training curve."""
+    validation_tasks: int = 0
+    """Held-out tasks (neither training nor test) meta-tested on `curve_worlds` selection worlds at every
+    curve point; > 0 keeps the policy of the best such point as the final one (early stopping)."""
     replay_capacity: int = 10_000
     """Transitions kept per training task."""
     latent: int = 5
@@ -85,7 +89,10 @@ class MetaConfig:
     def validate(self) -> None:
         """Raise ValueError on counts below 1, unknown conditionings, more tasks per draw than tasks."""
         values = {f.name: getattr(self, f.name) for f in dataclasses.fields(self)}
-        low = [name for name, value in values.items() if type(value) is int and value < 1]
+        counts = {name: value for name, value in values.items() if type(value) is int and name != "validation_tasks"}
+        low = [name for name, value in counts.items() if value < 1]
+        if self.validation_tasks < 0:
+            low.append("validation_tasks (>= 0)")
         if low or not self.seeds:
             raise ValueError(f"must be >= 1: {', '.join(low) or 'the number of seeds'}")
         unknown = [c for c in self.conditionings if c not in CONDITIONINGS]
@@ -97,15 +104,22 @@ class MetaConfig:
 
 
 def meta_test(
-    agent: PEARL, env: TaskConditionedEnv, tasks: list[Any], config: MetaConfig, seed: int, worlds: int
+    agent: PEARL,
+    env: TaskConditionedEnv,
+    tasks: list[Any],
+    config: MetaConfig,
+    seed: int,
+    worlds: int,
+    split: Split = "evaluation",
 ) -> dict:
     """D6.5's meta-test on common worlds: on each test task k adapt on exploration world k, then score the
-    adapted policy and the same policy with z = 0 (the prior's mean) on the first `worlds` evaluation worlds.
+    adapted policy and the same policy with z = 0 (the prior's mean) on the first `worlds` worlds of `split`
+    ("evaluation"; "selection" for choosing among checkpoints).
 
     Returns returns (tasks, worlds) adapted and prior, their means, the posterior means (tasks, d) and
     per latent dimension their spread across tasks and the mean KL of the posterior to the prior. The
     env's own generator is put back afterwards: meta-tests never change the training worlds."""
-    seeds = world_seeds("evaluation", worlds)
+    seeds = world_seeds(split, worlds)
     adapted, prior, means, kls = [], [], [], []
     unadapted = LatentPolicy(agent, np.zeros(agent.latent), action_scale(env))
     for k, task in enumerate(tasks):
@@ -134,8 +148,14 @@ def meta_train(
     conditioning: str,
     seed: int,
     writer: Any = None,
+    validation_tasks: list[Any] | None = None,
 ) -> dict:
-    """Meta-train one agent; returns its meta-test curve [(iteration, env steps, metrics)], final metrics, agent."""
+    """Meta-train one agent; returns its meta-test curve [(iteration, env steps, metrics)], final metrics, agent.
+
+    With `validation_tasks`, every curve point also meta-tests them on the selection worlds
+    (metrics["validation_return"]); the agent of the best point is kept and scored as "final" (its
+    "updates" say when it was kept), the last one's final metrics are "final_last". Validation draws from
+    no training generator: the training run is the same with and without it."""
     torch.set_num_threads(1)
     rng = np.random.default_rng(seed)
     env.reset(seed=seed)
@@ -147,6 +167,7 @@ def meta_train(
     buffers = [ReplayBuffer(config.replay_capacity, shapes) for _ in train_tasks]
     contexts = [ReplayBuffer(400, {"transition": (2 * obs_size + action_size + 1,)}) for _ in train_tasks]
     curve, env_steps, start = [], 0, time.perf_counter()
+    kept, kept_score = agent, -np.inf
     for iteration in tqdm(range(config.iterations), desc=f"{conditioning} seed {seed}", leave=False):
         for task in rng.choice(len(train_tasks), config.tasks_per_iteration, replace=False):
             env.set_task(train_tasks[task])
@@ -176,10 +197,26 @@ def meta_train(
             final = iteration + 1 == config.iterations
             worlds = config.evaluation_worlds if final else config.curve_worlds
             metrics = {**meta_test(agent, env, test_tasks, config, seed, worlds), "updates": agent.updates}
+            if validation_tasks:
+                score = meta_test(agent, env, validation_tasks, config, seed, config.curve_worlds, "selection")
+                metrics["validation_return"] = score["adapted_return"]
+                if score["adapted_return"] > kept_score:
+                    kept, kept_score = copy.deepcopy(agent), score["adapted_return"]
             curve.append((iteration + 1, env_steps, metrics))
-            returns = {key: metrics[key] for key in ("adapted_return", "prior_return")}
+            returns = {
+                key: metrics[key] for key in ("adapted_return", "prior_return", "validation_return") if key in metrics
+            }
             log_scalars(writer, "meta_test", returns, env_steps)
-    return {"curve": curve, "final": curve[-1][2], "agent": agent}
+    result = {"curve": curve, "final": curve[-1][2], "agent": agent}
+    if validation_tasks:
+        final = curve[-1][2]  # the last point's, if it is the one kept
+        if kept.updates != agent.updates:
+            final = {
+                **meta_test(kept, env, test_tasks, config, seed, config.evaluation_worlds),
+                "updates": kept.updates,
+            }
+        result.update(final=final, final_last=curve[-1][2], agent=kept)
+    return result
 
 
 class SACPolicy:

@@ -13,7 +13,10 @@ scripted references (still, random, best fixed, best per task) come from the hea
 (`--references`, default results/headroom/references.json), on the same tasks and the first worlds of
 the same list. Scores are normalised as (R - R_random) / (R_oracle - R_random); comparisons are paired by
 training seed, Holm-corrected within a family; the posterior diagnostic gives the effective rank of the
-posterior means across test tasks and how well they predict the task (leave-one-out R^2).
+posterior means across test tasks and how well they predict the task (leave-one-out R^2). With
+`--meta.validation_tasks N` each PEARL run also meta-tests N validation tasks (their own seed) on the
+selection worlds at every curve point and keeps the best point's policy (its test score is "final", the
+last one's "final_last"; the summary compares them).
 Writes per family `results.json` (summary, comparisons, runs), `meta_test.png`, every RBF-PEARL seed's policy
 (`runs/policy_rbf_seed<s>.pt`, not committed), copies the best seed's to `results/checkpoints/` (`--checkpoints`,
 e.g. `nav_rbf_pearl.pt`), and adds the family's verdicts to `results/verdicts.json` (`--verdicts`; both beside `--out`).
@@ -119,7 +122,8 @@ def _pearl_job(config: SocialMetaConfig, name: str, conditioning: str, seed: int
     meta = _meta(config, name)
     train, test = experiment_tasks(name, meta)
     writer = run_writer(out / name, f"{conditioning}_seed{seed}")
-    result = meta_rl.meta_train(meta, family.make_env(), train, test, conditioning, seed, writer)
+    validation = family.tasks(meta.validation_tasks, "validation") if meta.validation_tasks else None
+    result = meta_rl.meta_train(meta, family.make_env(), train, test, conditioning, seed, writer, validation)
     writer.close()
     agent = result.pop("agent")
     paired = test[: config.physics_test_tasks]
@@ -247,8 +251,25 @@ def summarise(runs: dict, references: dict[str, np.ndarray], descriptors: np.nda
             entry["posterior"] = [posterior_diagnostic(np.array(f["posterior_means"]), descriptors) for f in finals]
             gain = [np.mean(f["adapted"]) - np.mean(f["prior"]) for f in finals]
             entry["adaptation_gain"] = paired_comparison(np.array(gain), np.zeros(len(gain))) if len(gain) > 1 else None
+            lasts = [runs[method][s].get("final_last") for s in values]
+            if all(lasts):
+                entry["kept"] = kept_against_last(finals, lasts)
         summary[method] = entry
     return summary
+
+
+def kept_against_last(kept: list[dict], last: list[dict]) -> dict:
+    """The policies kept by validation against the last ones of the same runs (one final each a seed):
+    when they were kept (updates), the last ones' mean return, and kept - last paired by seed and by
+    (seed, task) on the common worlds (None where there are fewer than two pairs)."""
+    by_task = [np.mean(f["adapted"], axis=1) for f in kept], [np.mean(f["adapted"], axis=1) for f in last]
+    by_seed = [float(np.mean(t)) for t in by_task[0]], [float(np.mean(t)) for t in by_task[1]]
+    return {
+        "updates": [f["updates"] for f in kept],
+        "last_return_mean": float(np.mean(by_seed[1])),
+        "by_seed": paired_comparison(np.array(by_seed[0]), np.array(by_seed[1])) if len(kept) > 1 else None,
+        "by_task": paired_comparison(np.concatenate(by_task[0]), np.concatenate(by_task[1])),
+    }
 
 
 def claims(runs: dict, references: dict[str, np.ndarray], name: str) -> dict[str, dict]:
@@ -340,7 +361,8 @@ def main() -> None:
 
 def plot_curves(name: str, runs: dict, references: dict[str, float], path: Path) -> None:
     """Test-task return (after 200 exploration steps, 1 world a task) against gradient updates: mean and std
-    over seeds; SAC-200 and the scripted references (all evaluation worlds) as horizontal lines."""
+    over seeds, dashed the validation tasks' where there are any; SAC-200 and the scripted references (all
+    evaluation worlds) as horizontal lines."""
     fig, ax = new_axes(7, 4)
     for (label, value), colour in zip(references.items(), ("0.3", "0.55", "tab:brown", "tab:pink")):
         ax.axhline(value, color=colour, ls=":", label=f"{label} ({value:.1f})")
@@ -355,6 +377,9 @@ def plot_curves(name: str, runs: dict, references: dict[str, float], path: Path)
         mean, std = returns.mean(axis=0), returns.std(axis=0)
         ax.plot(updates, mean, color=COLOURS[method], label=f"{LABELS[method]} ({len(seeds)} seeds)")
         ax.fill_between(updates, mean - std, mean + std, color=COLOURS[method], alpha=0.2)
+        if all("validation_return" in r["curve"][0][2] for r in seeds.values()):
+            validation = np.array([[m["validation_return"] for _, _, m in r["curve"]] for r in seeds.values()])
+            ax.plot(updates, validation.mean(axis=0), color=COLOURS[method], ls="--", label="  on validation tasks")
     ax.set_xlabel("gradient updates")
     ax.set_ylabel("meta-test return (held-out tasks)")
     ax.set_title(f"{name}: return on common worlds")

@@ -31,6 +31,7 @@ TINY = {
         "batch_size": 8,
         "exploration_steps": 20,
         "evaluation_worlds": 2,
+        "validation_tasks": 2,
         "seeds": [0, 1],
         "conditionings": ["rbf"],
         "sac_200_updates_per_observation": 1,
@@ -71,6 +72,9 @@ def test_entry_point_writes_results_comparisons_verdicts_and_a_policy(trained):
     rbf = summary["rbf"]
     assert rbf["seeds"] == 2 and len(rbf["posterior"]) == 2
     assert set(rbf["posterior"][0]) == {"effective_rank", "first_axis_share", "task_r2", "latent", "tasks"}
+    assert (
+        rbf["kept"]["updates"] == [2, 2] and rbf["kept"]["by_task"]["mean_difference"] == 0.0
+    )  # one point: the last kept
     oracle = summary["oracle"]["return_mean"]
     assert summary["oracle"]["normalised"] == pytest.approx(1.0) and summary["oracle_return"] == pytest.approx(oracle)
     assert any("RBF-PEARL > best-fixed" in claim for claim in results["comparisons"])
@@ -146,3 +150,16 @@ def test_run_policy_needs_exactly_one_policy(tmp_path, capsys):
     assert "unknown scripted policy 'dance'" in capsys.readouterr().err
     assert main(["run-policy", "--env", "gaze", "--scripted", "still", "--family", "nav-convex"]) == 2
     assert "no reward family 'nav-convex' for gaze" in capsys.readouterr().err
+
+
+def test_kept_policies_are_compared_with_the_last_ones_by_seed_and_task():
+    from ari_twin.learning.experiments.meta_social import kept_against_last
+
+    kept = [{"adapted": [[1.0, 3.0], [5.0, 5.0]], "updates": 10}, {"adapted": [[0.0, 0.0], [2.0, 2.0]], "updates": 30}]
+    last = [{"adapted": [[0.0, 0.0], [4.0, 4.0]], "updates": 40}, {"adapted": [[0.0, 0.0], [0.0, 0.0]], "updates": 40}]
+    result = kept_against_last(kept, last)
+    assert result["updates"] == [10, 30] and result["last_return_mean"] == pytest.approx(1.0)
+    assert result["by_seed"]["mean_difference"] == pytest.approx(1.25)  # seed means 3.5 - 2 and 1 - 0
+    by_task = result["by_task"]  # task means 2 - 0, 5 - 4, 0 - 0, 2 - 0
+    assert by_task["mean_difference"] == pytest.approx(1.25) and by_task["n"] == 4
+    assert kept_against_last(kept[:1], last[:1])["by_seed"] is None

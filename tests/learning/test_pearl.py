@@ -14,6 +14,14 @@ from ari_twin.learning.rl.pearl import PEARL, ContextEncoder, PEARLConfig, RBFLa
 from ari_twin.learning.rl.replay import random_transitions
 
 SMALL = {"encoder_hidden": (16, 16, 16), "hidden": (16, 16, 16)}
+FEW_TASKS = {
+    "train_tasks": 4,
+    "test_tasks": 2,
+    "tasks_per_iteration": 2,
+    "meta_batch": 2,
+    "context_size": 8,
+    "batch_size": 8,
+}
 
 
 def test_posterior_is_the_product_of_gaussian_factors():
@@ -84,18 +92,7 @@ def test_point_robot_rewards_and_limits():
 
 
 def test_meta_training_smoke():
-    config = MetaConfig(
-        iterations=2,
-        gradient_steps=2,
-        train_tasks=4,
-        test_tasks=2,
-        tasks_per_iteration=2,
-        meta_batch=2,
-        context_size=8,
-        batch_size=8,
-        exploration_steps=40,
-        pearl=PEARLConfig(**SMALL),
-    )
+    config = MetaConfig(iterations=2, gradient_steps=2, exploration_steps=40, pearl=PEARLConfig(**SMALL), **FEW_TASKS)
     result = meta_train(config, "pearl", seed=0)
     final = result["final"]
     assert set(final) == {
@@ -112,6 +109,35 @@ def test_meta_training_smoke():
     assert np.shape(final["posterior_means"]) == (2, config.latent) and final["updates"] == 4
     assert len(final["posterior_mean_spread"]) == len(final["kl_to_prior"]) == config.latent
     assert min(final["kl_to_prior"]) >= 0.0
+
+
+def test_validation_keeps_the_best_point_and_leaves_training_alone():
+    from ari_twin.learning.experiments import meta_rl
+
+    config = MetaConfig(
+        iterations=4,
+        gradient_steps=3,
+        exploration_steps=20,
+        eval_every=1,
+        evaluation_worlds=2,
+        pearl=PEARLConfig(**SMALL, learning_rate=3e-2),  # large steps: the points differ
+        **FEW_TASKS,
+    )
+    train, test, validation = [0.2, 1.0, 1.8, 2.6], [0.6, 2.2], [0.4, 1.4, 2.9]
+    plain = meta_rl.meta_train(config, PointRobotEnv(), train, test, "rbf", seed=0)
+    kept = meta_rl.meta_train(config, PointRobotEnv(), train, test, "rbf", seed=0, validation_tasks=validation)
+    # the same training run: every curve point's test metrics and the last agent are unchanged by validation
+    for (_, _, a), (_, _, b) in zip(plain["curve"], kept["curve"]):
+        assert a["adapted"] == b["adapted"] and a["updates"] == b["updates"]
+    assert kept["final_last"]["adapted"] == plain["final"]["adapted"]
+    assert "validation_return" not in plain["curve"][0][2]
+    scores = {m["updates"]: m["validation_return"] for _, _, m in kept["curve"]}
+    best = max(scores, key=lambda u: scores[u])
+    assert kept["final"]["updates"] == kept["agent"].updates == best
+    again = meta_rl.meta_test(kept["agent"], PointRobotEnv(), test, config, seed=0, worlds=2)
+    assert again["adapted"] == kept["final"]["adapted"]  # "final" scores the agent that was kept
+    with pytest.raises(ValueError, match="validation_tasks"):
+        MetaConfig(validation_tasks=-1).validate()
 
 
 def test_sac_200_baseline_smoke():
