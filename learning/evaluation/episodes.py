@@ -20,8 +20,8 @@ import numpy as np
 from ari_twin.learning.envs.reward_families import Task, scale_components
 from ari_twin.learning.envs.task_conditioned import TaskConditionedEnv
 
-Split = Literal["evaluation", "selection", "exploration"]
-SPLIT_ENTROPY = {"evaluation": 0xE7A1_0001, "selection": 0x5E1E_0002, "exploration": 0xE8B1_0003}  # fixed
+Split = Literal["evaluation", "selection", "exploration", "prior"]
+SPLIT_ENTROPY = {"evaluation": 0xE7A1_0001, "selection": 0x5E1E_0002, "exploration": 0xE8B1_0003, "prior": 0x9A10_0004}
 
 
 @contextmanager
@@ -36,7 +36,8 @@ def kept_generator(env: TaskConditionedEnv) -> Iterator[None]:
 
 def world_seeds(split: Split, count: int, base: int = 0) -> list[int]:
     """`count` world seeds of `split` for `base`: "evaluation" scores, "selection" chooses among references,
-    "exploration" is where an adaptive policy explores a task before it is scored."""
+    "exploration" is where an adaptive policy explores a task before it is scored, "prior" where scripted
+    episodes are run to seed a training replay (`experiments.scripted_prior`)."""
     return [int(s) for s in np.random.SeedSequence([SPLIT_ENTROPY[split], base]).generate_state(count)]
 
 

@@ -29,6 +29,7 @@ from ari_twin.learning.envs.task_conditioned import TaskConditionedEnv
 from ari_twin.learning.evaluation.episodes import Split, kept_generator, run_episode, world_seeds
 from ari_twin.learning.evaluation.policies import LatentPolicy, adapt
 from ari_twin.learning.experiments.rollouts import action_scale, rollout, transition_vector
+from ari_twin.learning.experiments.scripted_prior import PriorData
 from ari_twin.learning.experiments.tensorboard import log_scalars
 from ari_twin.learning.rl.pearl import PEARL, PEARLConfig
 from ari_twin.learning.rl.replay import ReplayBuffer
@@ -69,6 +70,9 @@ class MetaConfig:
     validation_tasks: int = 0
     """Held-out tasks (neither training nor test) meta-tested on `curve_worlds` selection worlds at every
     curve point; > 0 keeps the policy of the best such point as the final one (early stopping)."""
+    prior_worlds: int = 0
+    """ARI's environments: > 0 starts every training task's replay with the scripted library's episodes on
+    this many prior worlds, relabelled for the task (`scripted_prior`); 0: the agent's own data only."""
     replay_capacity: int = 10_000
     """Transitions kept per training task."""
     latent: int = 5
@@ -89,10 +93,10 @@ class MetaConfig:
     def validate(self) -> None:
         """Raise ValueError on counts below 1, unknown conditionings, more tasks per draw than tasks."""
         values = {f.name: getattr(self, f.name) for f in dataclasses.fields(self)}
-        counts = {name: value for name, value in values.items() if type(value) is int and name != "validation_tasks"}
+        optional = ("validation_tasks", "prior_worlds")
+        counts = {name: value for name, value in values.items() if type(value) is int and name not in optional}
         low = [name for name, value in counts.items() if value < 1]
-        if self.validation_tasks < 0:
-            low.append("validation_tasks (>= 0)")
+        low += [f"{name} (>= 0)" for name in optional if values[name] < 0]
         if low or not self.seeds:
             raise ValueError(f"must be >= 1: {', '.join(low) or 'the number of seeds'}")
         unknown = [c for c in self.conditionings if c not in CONDITIONINGS]
@@ -149,8 +153,12 @@ def meta_train(
     seed: int,
     writer: Any = None,
     validation_tasks: list[Any] | None = None,
+    prior: PriorData | None = None,
 ) -> dict:
     """Meta-train one agent; returns its meta-test curve [(iteration, env steps, metrics)], final metrics, agent.
+
+    With `prior` (relabelled for `train_tasks`, in their order), each task's batches are drawn uniformly from
+    its replay and the prior data, and a task not yet visited takes its context from the prior data.
 
     With `validation_tasks`, every curve point also meta-tests them on the selection worlds
     (metrics["validation_return"]); the agent of the best point is kept and scored as "final" (its
@@ -180,14 +188,15 @@ def meta_train(
                     buffers[task].add(obs=obs, action=action, reward=reward, next_obs=next_obs, done=done)
                     contexts[task].add(transition=transition_vector(obs, action, reward, next_obs))
                     env_steps += 1
-        ready = [t for t in range(len(train_tasks)) if buffers[t].size >= config.batch_size]
+        prior_size = 0 if prior is None else len(prior)
+        ready = [t for t in range(len(train_tasks)) if buffers[t].size + prior_size >= config.batch_size]
         losses: list[dict[str, float]] = []
         for _ in range(config.gradient_steps):
             tasks = rng.choice(ready, min(config.meta_batch, len(ready)), replace=False)
             context = torch.as_tensor(
-                np.stack([contexts[t].sample(config.context_size, rng)["transition"] for t in tasks])
+                np.stack([_context(contexts[t], prior, t, config.context_size, rng) for t in tasks])
             )
-            samples = [buffers[t].sample(config.batch_size, rng) for t in tasks]
+            samples = [_batch(buffers[t], prior, t, config.batch_size, rng) for t in tasks]
             batch = {k: torch.as_tensor(np.stack([s[k] for s in samples])) for k in shapes}
             losses.append(agent.update(context, batch))
         training = {k: float(np.mean([step[k] for step in losses])) for k in losses[0]} if losses else {}
@@ -217,6 +226,29 @@ def meta_train(
             }
         result.update(final=final, final_last=curve[-1][2], agent=kept)
     return result
+
+
+def _batch(buffer: ReplayBuffer, prior: PriorData | None, task: int, size: int, rng: np.random.Generator) -> dict:
+    """`size` transitions of training task `task`, uniform over its replay and the prior data relabelled for it."""
+    if prior is None:
+        return buffer.sample(size, rng)
+    index = rng.integers(0, buffer.size + len(prior), size=size)
+    own, prior_rows = (
+        buffer.take(index[index < buffer.size]),
+        prior.take(task, index[index >= buffer.size] - buffer.size),
+    )
+    return {k: np.concatenate([own[k], prior_rows[k]]) for k in own}
+
+
+def _context(
+    contexts: ReplayBuffer, prior: PriorData | None, task: int, size: int, rng: np.random.Generator
+) -> np.ndarray:
+    """`size` context rows (size, 2 S + A + 1) of task `task`: its recent transitions, or before it has any
+    the prior data relabelled for it."""
+    if contexts.size or prior is None:
+        return contexts.sample(size, rng)["transition"]
+    rows = prior.take(task, rng.integers(0, len(prior), size=size))
+    return np.concatenate([rows["obs"], rows["action"], rows["reward"][:, None], rows["next_obs"]], axis=1)
 
 
 class SACPolicy:

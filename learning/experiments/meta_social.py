@@ -46,6 +46,7 @@ from ari_twin.learning.experiments.families import FAMILIES, RewardFamily
 from ari_twin.learning.experiments.meta_rl import MetaConfig
 from ari_twin.learning.experiments.plotting import new_axes, save_figure
 from ari_twin.learning.experiments.runner import run_jobs
+from ari_twin.learning.experiments.scripted_prior import scripted_prior
 from ari_twin.learning.experiments.tensorboard import run_writer
 
 LABELS = {
@@ -123,7 +124,9 @@ def _pearl_job(config: SocialMetaConfig, name: str, conditioning: str, seed: int
     train, test = experiment_tasks(name, meta)
     writer = run_writer(out / name, f"{conditioning}_seed{seed}")
     validation = family.tasks(meta.validation_tasks, "validation") if meta.validation_tasks else None
-    result = meta_rl.meta_train(meta, family.make_env(), train, test, conditioning, seed, writer, validation)
+    env = family.make_env()
+    prior = scripted_prior(env, train, meta.prior_worlds) if meta.prior_worlds else None
+    result = meta_rl.meta_train(meta, env, train, test, conditioning, seed, writer, validation, prior)
     writer.close()
     agent = result.pop("agent")
     paired = test[: config.physics_test_tasks]

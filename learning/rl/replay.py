@@ -40,7 +40,10 @@ class ReplayBuffer:
         """A batch drawn uniformly with replacement."""
         if self.size == 0:
             raise ValueError("cannot sample an empty replay buffer")
-        index = rng.integers(0, self.size, size=batch)
+        return self.take(rng.integers(0, self.size, size=batch))
+
+    def take(self, index: np.ndarray) -> dict[str, np.ndarray]:
+        """The stored transitions at `index` (B,), each below `size`."""
         return {k: v[index] for k, v in self.arrays.items()}
 
     def state_dict(self) -> dict:

@@ -32,6 +32,7 @@ TINY = {
         "exploration_steps": 20,
         "evaluation_worlds": 2,
         "validation_tasks": 2,
+        "prior_worlds": 1,
         "seeds": [0, 1],
         "conditionings": ["rbf"],
         "sac_200_updates_per_observation": 1,
