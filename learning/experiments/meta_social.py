@@ -88,12 +88,17 @@ class SocialMetaConfig:
     """Also train the task-conditioned oracle (SAC given the true task) with PEARL's budget and seeds."""
     physics_test_tasks: int = 5
     """Meta-test tasks also run at physics fidelity, one world each (<= meta.test_tasks)."""
+    reward_scale: float | None = None
+    """PEARL's reward scale in every family; None: each family's own (`families.FAMILIES`), which replaces
+    `meta.pearl.reward_scale`."""
 
     def validate(self) -> None:
         """Raise ValueError on unknown experiments or task counts that do not fit."""
         unknown = [e for e in self.experiments if e not in FAMILIES]
         if unknown:
             raise ValueError(f"unknown experiment(s) {unknown}; valid: {', '.join(FAMILIES)}")
+        if self.reward_scale is not None and not self.reward_scale > 0:
+            raise ValueError(f"reward_scale must be > 0 (or None for each family's), got {self.reward_scale}")
         if self.physics_test_tasks > self.meta.test_tasks:
             raise ValueError(f"physics_test_tasks {self.physics_test_tasks} > test_tasks {self.meta.test_tasks}")
         self.meta.validate()
@@ -107,7 +112,8 @@ def experiment_tasks(name: str, meta: MetaConfig) -> tuple[list, list]:
 
 def _meta(config: SocialMetaConfig, name: str) -> MetaConfig:
     family = FAMILIES[name]
-    pearl = dataclasses.replace(config.meta.pearl, rbf_units=family.rbf_units, reward_scale=family.reward_scale)
+    scale = family.reward_scale if config.reward_scale is None else config.reward_scale
+    pearl = dataclasses.replace(config.meta.pearl, rbf_units=family.rbf_units, reward_scale=scale)
     return dataclasses.replace(config.meta, latent=family.latent, pearl=pearl)
 
 
@@ -172,7 +178,8 @@ def _policy_path(out: Path, name: str, seed: int) -> Path:
 def publish_best_policy(out: Path, name: str, returns: dict[int, float], folder: Path) -> Path | None:
     """Copy the RBF-PEARL policy of the seed with the best final return to `folder`/<family>_rbf_pearl.pt
     (e.g. nav_rbf_pearl.pt) and record its seed and return in `folder`/checkpoints.json. A committed policy
-    whose seed file is no longer here is kept unless a better one is found."""
+    whose seed file is no longer here, or of another family (a variant published under the same name), is
+    kept unless a better one is found."""
     available = {s: r for s, r in returns.items() if _policy_path(out, name, s).is_file()}
     if not available:
         return None
@@ -181,7 +188,7 @@ def publish_best_policy(out: Path, name: str, returns: dict[int, float], folder:
     index_path = folder / "checkpoints.json"
     index = json.loads(index_path.read_text()) if index_path.is_file() else {}
     kept = index.get(target.name)
-    if kept and kept["seed"] not in available and kept["mean_return"] >= available[best]:
+    if kept and (kept["family"] != name or kept["seed"] not in available) and kept["mean_return"] >= available[best]:
         return target
     with atomic_output(target) as tmp:
         shutil.copyfile(_policy_path(out, name, best), tmp)

@@ -164,3 +164,33 @@ def test_kept_policies_are_compared_with_the_last_ones_by_seed_and_task():
     by_task = result["by_task"]  # task means 2 - 0, 5 - 4, 0 - 0, 2 - 0
     assert by_task["mean_difference"] == pytest.approx(1.25) and by_task["n"] == 4
     assert kept_against_last(kept[:1], last[:1])["by_seed"] is None
+
+
+def test_each_family_has_its_reward_scale_unless_one_is_given_for_all():
+    from ari_twin.learning.experiments.meta_social import SocialMetaConfig, _meta
+
+    assert _meta(SocialMetaConfig(), "nav-convex").pearl.reward_scale == 5.0
+    assert _meta(SocialMetaConfig(), "gaze-mlp").pearl.reward_scale == 1.0
+    given = SocialMetaConfig(reward_scale=2.5)
+    assert {_meta(given, name).pearl.reward_scale for name in ("nav-convex", "gaze-mlp")} == {2.5}
+    with pytest.raises(ValueError, match="reward_scale"):
+        SocialMetaConfig(reward_scale=0.0).validate()
+
+
+def test_a_published_policy_of_another_family_is_kept_unless_beaten(tmp_path):
+    from ari_twin.learning.experiments.meta_social import publish_best_policy
+
+    runs = tmp_path / "nav-convex" / "runs"
+    runs.mkdir(parents=True)
+    for seed in (0, 1):
+        (runs / f"policy_rbf_seed{seed}.pt").write_bytes(bytes([seed]))
+    folder = tmp_path / "published"
+    folder.mkdir()
+    variant = {"family": "nav-convex-robot-frame", "seed": 1, "mean_return": -38.0}
+    (folder / "checkpoints.json").write_text(json.dumps({"nav_rbf_pearl.pt": variant}))
+    (folder / "nav_rbf_pearl.pt").write_bytes(b"variant")
+    publish_best_policy(tmp_path, "nav-convex", {0: -48.0, 1: -50.0}, folder)
+    assert (folder / "nav_rbf_pearl.pt").read_bytes() == b"variant"
+    publish_best_policy(tmp_path, "nav-convex", {0: -30.0, 1: -50.0}, folder)
+    assert (folder / "nav_rbf_pearl.pt").read_bytes() == bytes([0])
+    assert json.loads((folder / "checkpoints.json").read_text())["nav_rbf_pearl.pt"]["family"] == "nav-convex"
