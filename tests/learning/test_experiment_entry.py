@@ -47,7 +47,8 @@ def test_every_config_field_has_a_docstring(cls):
 def test_flags_cover_every_leaf_field_with_dotted_names_for_nested_configs():
     dests = [dest for dest, _ in config_flags(SocialMetaConfig)]
     assert "experiments" in dests and "meta.iterations" in dests and "meta.pearl.kl_weight" in dests
-    assert len(dests) == 4 + len(dataclasses.fields(MetaConfig)) - 1 + len(dataclasses.fields(PEARLConfig))
+    top_level = len(dataclasses.fields(SocialMetaConfig)) - 1  # all but `meta`, whose fields are dotted
+    assert len(dests) == top_level + len(dataclasses.fields(MetaConfig)) - 1 + len(dataclasses.fields(PEARLConfig))
 
 
 def test_file_then_flags_then_validation(tmp_path):
