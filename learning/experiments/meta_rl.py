@@ -248,7 +248,7 @@ def _context(
     if contexts.size or prior is None:
         return contexts.sample(size, rng)["transition"]
     rows = prior.take(task, rng.integers(0, len(prior), size=size))
-    return np.concatenate([rows["obs"], rows["action"], rows["reward"][:, None], rows["next_obs"]], axis=1)
+    return transition_vector(rows["obs"], rows["action"], rows["reward"], rows["next_obs"])
 
 
 class SACPolicy:

@@ -14,9 +14,11 @@ from ari_twin.learning.envs.task_conditioned import TaskConditionedEnv
 from ari_twin.learning.rl.pearl import PEARL
 
 
-def transition_vector(obs: np.ndarray, action: np.ndarray, reward: float, next_obs: np.ndarray) -> np.ndarray:
-    """One context row (s, a, r, s'), (2 S + A + 1,) float32."""
-    return np.concatenate([obs, action, [reward], next_obs]).astype(np.float32)
+def transition_vector(
+    obs: np.ndarray, action: np.ndarray, reward: float | np.ndarray, next_obs: np.ndarray
+) -> np.ndarray:
+    """Context rows (s, a, r, s'), (..., 2 S + A + 1) float32, from obs (..., S), action (..., A), reward (...)."""
+    return np.concatenate([obs, action, np.asarray(reward)[..., None], next_obs], axis=-1).astype(np.float32)
 
 
 def action_scale(env: TaskConditionedEnv) -> np.ndarray:

@@ -30,7 +30,7 @@ class PriorData:
     obs: np.ndarray  # (N, S) float32
     action: np.ndarray  # (N, A) float32, in [-1, 1]
     next_obs: np.ndarray  # (N, S) float32
-    done: np.ndarray  # (N,) float32
+    done: np.ndarray  # (N,) float32, 1 where the episode terminated (not truncated)
     rewards: np.ndarray  # (T, N) float32, unscaled (the agent applies its reward scale)
 
     def __len__(self) -> int:
@@ -51,7 +51,7 @@ def scripted_prior(env: TwinEnv, tasks: list[Task], worlds: int) -> PriorData:
     """Every library policy and the random one on `worlds` prior worlds, relabelled for each of `tasks`."""
     if worlds < 1:
         raise ValueError(f"prior worlds must be >= 1, got {worlds}")
-    rows: dict[str, list[np.ndarray]] = {"obs": [], "action": [], "next_obs": [], "components": []}
+    rows: dict[str, list[np.ndarray]] = {"obs": [], "action": [], "next_obs": [], "done": [], "components": []}
     names = [*library(env), "random"]
     with kept_generator(env):
         for name in tqdm(names, desc="scripted prior", leave=False):
@@ -63,7 +63,8 @@ def scripted_prior(env: TwinEnv, tasks: list[Task], worlds: int) -> PriorData:
                 while not done:
                     action = policy(obs)
                     next_obs, _, terminated, truncated, info = env.step(action)
-                    for key, value in zip(rows, (obs, action, next_obs, list(info["reward_components"].values()))):
+                    step = (obs, action, next_obs, float(terminated), list(info["reward_components"].values()))
+                    for key, value in zip(rows, step):
                         rows[key].append(np.asarray(value, np.float32))
                     obs, done = next_obs, terminated or truncated
     components = scale_components(np.array(rows["components"], float), env.task_input_ranges())
@@ -72,6 +73,6 @@ def scripted_prior(env: TwinEnv, tasks: list[Task], worlds: int) -> PriorData:
         obs=np.array(rows["obs"]),
         action=np.array(rows["action"]),
         next_obs=np.array(rows["next_obs"]),
-        done=np.zeros(len(components), np.float32),
+        done=np.array(rows["done"]),
         rewards=rewards,
     )
