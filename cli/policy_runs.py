@@ -32,7 +32,7 @@ from ari_twin.learning.envs.reward_families import parse_task_spec
 from ari_twin.learning.envs.twin_env import TwinEnv
 from ari_twin.learning.evaluation.episodes import Policy, run_episode, world_seeds
 from ari_twin.learning.evaluation.policies import adapt, check_fits, family_name, load_pearl, reference_policy
-from ari_twin.learning.experiments.families import FAMILIES
+from ari_twin.learning.experiments.families import FAMILIES, reference_family
 from ari_twin.sim.video import OffscreenRenderer, write_video
 from ari_twin.sim.world import ari_camera
 
@@ -72,6 +72,8 @@ def prepare(run: PolicyRun, **env_options: Any) -> tuple[TwinEnv, Policy, dict]:
     agent, metadata = load_pearl(run.checkpoint, run.env) if run.checkpoint else (None, {})
     task_family = metadata.get("family") or (run.task or "convex").partition(":")[0].removesuffix("-seed")
     name = family_name(run.env, task_family if task_family in ("convex", "mlp") else "convex", run.family, metadata)
+    if agent is None:  # a scripted policy acts on its family's plain env (a residual family's references)
+        name = reference_family(name)
     family = FAMILIES[name]
     task = parse_task_spec(run.task or f"{family.family}-seed:0", len(ari_env_class(run.env).components))
     options = {"episode_steps": run.episode_steps} if run.episode_steps else {}

@@ -12,6 +12,10 @@ far wall (yaw pi); its goal is drawn x ~ U(0, 2), y ~ U(0, 10) at every reset.
   orientations (5, 2) as (cos, sin); ARI's forward speed [m/s] and yaw rate [rad/s], position (2,) [m],
   heading (cos, sin), goal (2,) [m]. With `frame="robot"` the people's positions, velocities and
   orientations and the goal are given in ARI's frame (x ahead, y left) instead; ARI's own pose stays.
+- With `residual=True` an action is a correction added to `go_to_goal`'s at full speed (the best fixed
+  scripted policy of the ARI-frame family, results/headroom), the sum clipped to [-1, 1]: residual RL
+  (Silver et al. 2018, arXiv:1812.06298; Johannink et al. 2019, ICRA), so that the zero action drives to
+  the goal and stops there, and -go_to_goal's action stands still.
 - Reward components (eqs. 5.28-5.35, `social_rewards`), in `info["reward_components"]`; the task is a
   convex combination. At the end of an episode `info["metrics"]` holds the navigation metrics.
 Episodes are not cut short at the goal (the task may reward staying there); success is reaching it
@@ -26,7 +30,7 @@ from typing import Any, Literal
 import gymnasium as gym
 import numpy as np
 
-from ari_twin.base.geometry import rot2d, world_to_local
+from ari_twin.base.geometry import rot2d, world_to_local, wrap_angle
 from ari_twin.controllers.diff_drive import Twist
 from ari_twin.learning.envs.reward_families import Task
 from ari_twin.learning.envs.social_rewards import (
@@ -48,6 +52,7 @@ from ari_twin.sim.world import WorldConfig, footprint_at
 GOAL_RADIUS_M = 0.5
 GOAL_X_RANGE_M = (0.0, 2.0)
 GOAL_Y_RANGE_M = (0.0, 10.0)
+STOP_RADIUS_M = 0.6 * GOAL_RADIUS_M  # go_to_goal stops this near the goal
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -56,6 +61,7 @@ class SocialNavConfig(TwinEnvConfig):
 
     rewards: SocialRewardParameters = field(default_factory=SocialRewardParameters)
     frame: Literal["world", "robot"] = "world"  # people and goal in room coordinates (D6.5) or in ARI's frame
+    residual: bool = False  # actions are corrections to go_to_goal's (module docstring)
 
     def world(self) -> WorldConfig:
         """An empty 15 x 10 m room, people who only walk, ARI at (14, 5) facing -x."""
@@ -77,6 +83,21 @@ def action_to_twist(action: np.ndarray) -> Twist:
     a = np.clip(np.asarray(action, float), -1.0, 1.0)
     linear = a[1] * (BASE_LINEAR_VELOCITY_MAX_M_S if a[1] >= 0 else -BASE_LINEAR_VELOCITY_MIN_M_S)
     return Twist(float(linear), float(a[0] * BASE_ANGULAR_VELOCITY_MAX_RAD_S))
+
+
+def drive_toward(pose: np.ndarray, direction: np.ndarray, speed: float) -> np.ndarray:
+    """The action (angular, linear) that turns ARI at pose (x, y, yaw) toward `direction` (2,) in the room's
+    frame, at fraction `speed` of full forward speed when facing it (slower the more it must turn)."""
+    bearing = wrap_angle(float(np.arctan2(direction[1], direction[0])) - pose[2])
+    return np.array([np.clip(2.0 * bearing, -1, 1), speed * max(0.0, np.cos(bearing)) ** 4])
+
+
+def go_to_goal(pose: np.ndarray, goal: np.ndarray, speed: float) -> np.ndarray:
+    """The action that drives ARI at pose (x, y, yaw) straight to `goal` (2,) [m] and stops within STOP_RADIUS_M."""
+    to_goal = np.asarray(goal, float) - pose[:2]
+    if np.hypot(*to_goal) < STOP_RADIUS_M:
+        return np.zeros(2)
+    return drive_toward(pose, to_goal, speed)
 
 
 class AriSocialNavEnv(TwinEnv):
@@ -109,6 +130,8 @@ class AriSocialNavEnv(TwinEnv):
         a = np.asarray(action, float)
         if a.shape != (2,) or not np.isfinite(a).all():
             raise ValueError(f"AriSocialNav-v0 action must be 2 finite numbers (angular, linear), got {action!r}")
+        if self.config.residual:
+            a = np.clip(a + go_to_goal(self.twin.robot_pose(), self.goal, 1.0), -1.0, 1.0)
         self.twin.step(np.zeros(2), action_to_twist(a))
         truncated = self._tick()
         pose = self.twin.robot_pose()

@@ -18,7 +18,7 @@ from ari_twin.learning.envs.task_conditioned import TaskConditionedEnv
 from ari_twin.learning.envs.twin_env import TwinEnv
 from ari_twin.learning.evaluation.episodes import Policy, kept_generator, world_seeds
 from ari_twin.learning.evaluation.scripted import BEST_FIXED, scripted_policy
-from ari_twin.learning.experiments.families import FAMILIES
+from ari_twin.learning.experiments.families import FAMILIES, reference_family
 from ari_twin.learning.experiments.rollouts import action_scale, infer_task
 from ari_twin.learning.rl.pearl import PEARL
 from ari_twin.learning.rl.spaces import box_size
@@ -88,5 +88,6 @@ def family_name(env_name: str, task_family: str, given: str | None, metadata: di
 
 
 def reference_policy(env: TwinEnv, name: str, family: str) -> Policy:
-    """A scripted reference by name; "best-fixed" is the family's best fixed scripted policy (headroom check)."""
-    return scripted_policy(env, BEST_FIXED[family] if name == "best-fixed" else name)
+    """A scripted reference by name; "best-fixed" is the family's best fixed scripted policy (headroom check;
+    a residual family's is its plain family's)."""
+    return scripted_policy(env, BEST_FIXED[reference_family(family)] if name == "best-fixed" else name)

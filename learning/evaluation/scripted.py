@@ -24,9 +24,9 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ari_twin.base.errors import ConfigError
-from ari_twin.base.geometry import local_to_world, wrap_angle
+from ari_twin.base.geometry import local_to_world
 from ari_twin.learning.envs.gaze import AriGazeEnv, split_observation
-from ari_twin.learning.envs.social_nav import GOAL_RADIUS_M, AriSocialNavEnv
+from ari_twin.learning.envs.social_nav import STOP_RADIUS_M, AriSocialNavEnv, drive_toward, go_to_goal
 from ari_twin.learning.envs.twin_env import TwinEnv
 from ari_twin.sim.people.avatar import LANDMARK_NAMES
 
@@ -155,32 +155,28 @@ def _nav_parts(obs: np.ndarray, frame: str) -> tuple[np.ndarray, np.ndarray, np.
     return people, pose, goal
 
 
-def _drive(pose: np.ndarray, direction: np.ndarray, speed: float) -> np.ndarray:
-    """(angular, linear) that turns toward `direction` (2,) and drives at `speed` when facing it."""
-    bearing = wrap_angle(float(np.arctan2(direction[1], direction[0])) - pose[2])
-    return np.array([np.clip(2.0 * bearing, -1, 1), speed * max(0.0, np.cos(bearing)) ** 4])
-
-
 def _nav_policy(name: str, kind: str, p: list[float], frame: str) -> ScriptedPolicy:
     speed = p[0]
 
     def go(obs: np.ndarray, stop: bool, social: bool) -> np.ndarray:
         people, pose, goal = _nav_parts(obs, frame)
         to_goal = goal - pose[:2]
-        if stop and np.hypot(*to_goal) < 0.6 * GOAL_RADIUS_M:
+        if not social:
+            return go_to_goal(pose, goal, speed) if stop else drive_toward(pose, to_goal, speed)
+        if np.hypot(*to_goal) < STOP_RADIUS_M:  # social-go-to-goal stops at the goal too
             return np.zeros(2)
         direction = to_goal / max(np.hypot(*to_goal), 1e-9)
-        if social and len(people):
+        if len(people):
             away = pose[:2] - people
             distance = np.maximum(np.hypot(*away.T), 1e-6)
             push = ((PERSONAL_SPACE_M / distance - 1.0).clip(0)[:, None] * away / distance[:, None]).sum(axis=0)
             direction = direction + push
-        return _drive(pose, direction, speed)
+        return drive_toward(pose, direction, speed)
 
     def flee(obs: np.ndarray) -> np.ndarray:
         people, pose, _ = _nav_parts(obs, frame)
         nearest = people[np.argmin(np.hypot(*(people - pose[:2]).T))] if len(people) else pose[:2] - 1.0
-        return _drive(pose, pose[:2] - nearest, speed)
+        return drive_toward(pose, pose[:2] - nearest, speed)
 
     if kind in ("go-to-goal", "go-to-goal-stop", "social-go-to-goal"):
         stop, social = kind != "go-to-goal", kind == "social-go-to-goal"
@@ -241,6 +237,8 @@ def scripted_policy(env: TwinEnv, name: str) -> ScriptedPolicy:
     if isinstance(env, AriGazeEnv):
         return _gaze_policy(env, name, kind, p)
     if isinstance(env, AriSocialNavEnv):
+        if env.config.residual:
+            raise ConfigError(f"scripted policy '{name}' acts on plain actions; run it on an env without residual")
         return _nav_policy(name, kind, p, env.config.frame)
     raise ConfigError(f"no scripted policies for {type(env).__name__}")
 

@@ -4,7 +4,9 @@ Each family names an environment with its options, a task family, and D6.5's lat
 units k. Meta-training, meta-test and validation tasks come from fixed seeds (1000, 2000 and 3000), the same
 for every method and experiment. Variants beside D6.5's three: gaze convex with D6.5's own camera ("d6.5" scene:
 0.4 x 0.3 of the scene, t_p in frames), gaze MLP fed components scaled to [0, 1] by their ranges, and
-navigation observed in ARI's frame (people and goal relative to the robot, x ahead, y left).
+navigation observed in ARI's frame (people and goal relative to the robot, x ahead, y left), and the same
+with residual actions (corrections to the go-to-goal script, `social_nav`). A residual family shares the
+scripted references of its plain family (`reference_family`): the same tasks and worlds, plain actions.
 """
 
 from __future__ import annotations
@@ -33,6 +35,7 @@ class RewardFamily:
     rbf_units: int
     reward_scale: float
     options: dict[str, Any] = field(default_factory=dict)
+    references: str | None = None  # the family whose scripted references this one shares (None: its own)
 
     def make_env(self, **options: Any) -> TwinEnv:
         """A fresh environment of this family; `options` override its config fields (e.g. fidelity)."""
@@ -52,6 +55,9 @@ FAMILIES = {
     "gaze-mlp-normalised": RewardFamily("gaze", "mlp", 3, 9, 1.0, {"normalised_components": True}),
     "nav-convex": RewardFamily("social-nav", "convex", 5, 5, 5.0),
     "nav-convex-robot-frame": RewardFamily("social-nav", "convex", 5, 5, 5.0, {"frame": "robot"}),
+    "nav-convex-residual": RewardFamily(
+        "social-nav", "convex", 5, 5, 5.0, {"frame": "robot", "residual": True}, references="nav-convex-robot-frame"
+    ),
 }
 
 
@@ -60,3 +66,9 @@ def reward_family(name: str) -> RewardFamily:
     if name not in FAMILIES:
         raise ConfigError(f"unknown reward family experiment '{name}'; valid: {', '.join(FAMILIES)}")
     return FAMILIES[name]
+
+
+def reference_family(name: str) -> str:
+    """The family whose scripted references (headroom check, `--scripted`) family `name` uses: its own, or
+    for a residual family its plain one."""
+    return reward_family(name).references or name

@@ -30,7 +30,7 @@ from ari_twin.learning.evaluation.episodes import run_episode, world_seeds
 from ari_twin.learning.evaluation.scripted import library, scripted_policy
 from ari_twin.learning.evaluation.statistics import paired_comparison
 from ari_twin.learning.experiments.entry import experiment_parser, parse_config, start_run
-from ari_twin.learning.experiments.families import FAMILIES, RewardFamily
+from ari_twin.learning.experiments.families import FAMILIES, RewardFamily, reference_family
 from ari_twin.learning.experiments.plotting import new_axes, save_figure
 from ari_twin.learning.experiments.runner import run_jobs
 
@@ -42,8 +42,8 @@ SCORING_ONLY = ("normalised_components",)  # options that change how steps are s
 class HeadroomConfig:
     """Which families, how many tasks and worlds."""
 
-    families: tuple[str, ...] = tuple(FAMILIES)
-    """Reward families to check (names of families.FAMILIES)."""
+    families: tuple[str, ...] = tuple(name for name in FAMILIES if reference_family(name) == name)
+    """Reward families to check (names of families.FAMILIES; a residual family shares its plain family's)."""
     test_tasks: int = 20
     """Meta-test tasks of each family (the first of its fixed test seed)."""
     selection_worlds: int = 20
@@ -58,6 +58,9 @@ class HeadroomConfig:
         unknown = [f for f in self.families if f not in FAMILIES]
         if unknown:
             raise ValueError(f"unknown families {unknown}; valid: {', '.join(FAMILIES)}")
+        shared = [f for f in self.families if reference_family(f) != f]
+        if shared:
+            raise ValueError(f"families {shared} share the references of {[reference_family(f) for f in shared]}")
         counts = {k: getattr(self, k) for k in ("test_tasks", "selection_worlds", "evaluation_worlds")}
         low = [k for k, v in counts.items() if v < 2]
         if low or self.workers < 1:

@@ -42,7 +42,7 @@ from ari_twin.learning.evaluation.statistics import holm_correct, normalised_sco
 from ari_twin.learning.evaluation.verdicts import update_verdicts, verdict
 from ari_twin.learning.experiments import meta_rl
 from ari_twin.learning.experiments.entry import exact_command, experiment_parser, parse_config, start_run
-from ari_twin.learning.experiments.families import FAMILIES, RewardFamily
+from ari_twin.learning.experiments.families import FAMILIES, RewardFamily, reference_family
 from ari_twin.learning.experiments.meta_rl import MetaConfig
 from ari_twin.learning.experiments.plotting import new_axes, save_figure
 from ari_twin.learning.experiments.runner import run_jobs
@@ -99,6 +99,9 @@ class SocialMetaConfig:
             raise ValueError(f"unknown experiment(s) {unknown}; valid: {', '.join(FAMILIES)}")
         if self.reward_scale is not None and not self.reward_scale > 0:
             raise ValueError(f"reward_scale must be > 0 (or None for each family's), got {self.reward_scale}")
+        shared = [e for e in self.experiments if reference_family(e) != e]
+        if self.meta.prior_worlds and shared:
+            raise ValueError(f"prior_worlds needs plain actions; {shared} take residual ones (set it to 0)")
         if self.physics_test_tasks > self.meta.test_tasks:
             raise ValueError(f"physics_test_tasks {self.physics_test_tasks} > test_tasks {self.meta.test_tasks}")
         self.meta.validate()
@@ -320,7 +323,9 @@ def main() -> None:
     args.checkpoints = args.checkpoints or args.out.parent / "checkpoints"
     meta = config.meta
     references = {
-        name: load_references(args.references, name, experiment_tasks(name, meta)[1], meta.evaluation_worlds)
+        name: load_references(
+            args.references, reference_family(name), experiment_tasks(name, meta)[1], meta.evaluation_worlds
+        )
         for name in config.experiments
     }  # before any training: a missing reference file fails now
     command = exact_command() if args.analyse_only else start_run(args.out, config)

@@ -11,7 +11,7 @@ import pytest
 
 from ari_twin.learning.evaluation.episodes import run_episode
 from ari_twin.learning.evaluation.scripted import scripted_policy
-from ari_twin.learning.experiments.families import FAMILIES
+from ari_twin.learning.experiments.families import FAMILIES, reference_family
 from ari_twin.learning.experiments.headroom import _episodes_job, headroom, score, trajectory_key
 
 
@@ -55,4 +55,4 @@ def test_the_best_fixed_policies_named_in_the_code_are_those_the_committed_headr
 
     table = json.loads((Path(__file__).parents[2] / "results" / "headroom" / "headroom.json").read_text())
     assert {name: row["best_fixed"] for name, row in table["families"].items()} == BEST_FIXED
-    assert set(BEST_FIXED) == set(FAMILIES)
+    assert set(BEST_FIXED) == {name for name in FAMILIES if reference_family(name) == name}

@@ -194,3 +194,29 @@ def test_a_published_policy_of_another_family_is_kept_unless_beaten(tmp_path):
     publish_best_policy(tmp_path, "nav-convex", {0: -30.0, 1: -50.0}, folder)
     assert (folder / "nav_rbf_pearl.pt").read_bytes() == bytes([0])
     assert json.loads((folder / "checkpoints.json").read_text())["nav_rbf_pearl.pt"]["family"] == "nav-convex"
+
+
+def test_a_residual_family_shares_its_plain_familys_references_and_takes_no_prior_data():
+    import dataclasses
+
+    from ari_twin.learning.experiments.families import reference_family
+    from ari_twin.learning.experiments.headroom import HeadroomConfig
+    from ari_twin.learning.experiments.meta_social import SocialMetaConfig
+
+    assert reference_family("nav-convex-residual") == "nav-convex-robot-frame"
+    assert reference_family("gaze-mlp") == "gaze-mlp"
+    assert "nav-convex-residual" not in HeadroomConfig().families
+    with pytest.raises(ValueError, match="share the references of"):
+        HeadroomConfig(families=("nav-convex-residual",)).validate()
+    residual = SocialMetaConfig(experiments=("nav-convex-residual",))
+    residual.validate()
+    with pytest.raises(ValueError, match="prior_worlds needs plain actions"):
+        dataclasses.replace(residual, meta=dataclasses.replace(residual.meta, prior_worlds=1)).validate()
+
+
+def test_scripted_references_of_a_residual_family_run_on_its_plain_env():
+    run = {"env": "social-nav", "scripted": "best-fixed", "seed": 3, "episode_steps": 20}
+    shared = score(PolicyRun(**run, family="nav-convex-residual"), 1)
+    plain = score(PolicyRun(**run, family="nav-convex-robot-frame"), 1)
+    assert shared["family"] == "nav-convex-robot-frame"
+    assert [e["reward_components"] for e in shared["episodes"]] == [e["reward_components"] for e in plain["episodes"]]

@@ -12,6 +12,7 @@ import pytest
 from ari_twin.base.errors import ConfigError
 from ari_twin.learning.envs import make_ari_env
 from ari_twin.learning.envs.reward_families import ConvexTask, sample_mlp_task
+from ari_twin.learning.envs.social_nav import go_to_goal
 from ari_twin.learning.evaluation.episodes import run_episode, world_seeds
 from ari_twin.learning.evaluation.scripted import library, scripted_policy
 
@@ -107,3 +108,39 @@ def test_navigation_scripts_act_the_same_whichever_frame_the_observation_is_in()
     a = run_episode(world, scripted_policy(world, "social-go-to-goal:1"), 9)
     b = run_episode(robot, scripted_policy(robot, "social-go-to-goal:1"), 9)
     np.testing.assert_allclose(a.components, b.components, atol=1e-4)
+
+
+class _Constant:
+    """A policy that always gives the same action (2,)."""
+
+    def __init__(self, action: tuple[float, float]) -> None:
+        self.action = np.array(action)
+
+    def __call__(self, obs: np.ndarray) -> np.ndarray:
+        return self.action
+
+
+def test_the_zero_residual_action_drives_as_the_go_to_goal_script():
+    plain = make_ari_env("social-nav", episode_steps=40, frame="robot")
+    residual = make_ari_env("social-nav", episode_steps=40, frame="robot", residual=True)
+    scripted = run_episode(plain, scripted_policy(plain, "go-to-goal-stop:1"), 5)
+    corrected = run_episode(residual, _Constant((0.0, 0.0)), 5)
+    np.testing.assert_allclose(corrected.components, scripted.components, atol=1e-4)
+    assert np.hypot(*(residual.twin.robot_pose()[:2] - (14.0, 5.0))) > 2.0  # it drove off toward the goal
+
+
+def test_a_residual_that_cancels_the_script_stands_still_and_one_past_the_box_is_clipped():
+    env = make_ari_env("social-nav", episode_steps=10, residual=True)
+    env.reset(seed=2)
+    start = env.twin.robot_pose()
+    for _ in range(10):
+        env.step(-go_to_goal(env.twin.robot_pose(), env.goal, 1.0))
+    np.testing.assert_allclose(env.twin.robot_pose(), start, atol=1e-6)
+    plain = make_ari_env("social-nav", episode_steps=10)
+    clipped = run_episode(env, _Constant((50.0, 2.0)), 6)  # whatever the script says, the sum clips to (1, 1)
+    np.testing.assert_allclose(clipped.components, run_episode(plain, _Constant((1.0, 1.0)), 6).components)
+
+
+def test_scripted_policies_refuse_a_residual_env():
+    with pytest.raises(ConfigError, match="plain actions"):
+        scripted_policy(make_ari_env("social-nav", residual=True), "go-to-goal")
