@@ -56,6 +56,9 @@ class PEARLConfig:
     """tau: the target critic's step toward the critic per update."""
     reward_scale: float = 5.0
     """Rewards are multiplied by this before the critic sees them."""
+    anchor_weight: float = 0.0
+    """w of the actor's pull toward the zero action (`SoftActorCritic.policy_improvement_step`); with residual
+    actions the zero action is the script's, so w > 0 is behaviour regularisation toward it. 0: PEARL's."""
 
     def validate(self) -> None:
         """Raise ValueError before any training on bad values."""
@@ -66,8 +69,8 @@ class PEARLConfig:
             raise ValueError(f"latent size and rbf_units (k) must be >= 1, got {self.latent}, {self.rbf_units}")
         if self.conditioning not in ("pearl", "rbf", "matched"):
             raise ValueError(f"unknown conditioning '{self.conditioning}'; valid: pearl, rbf, matched")
-        if self.kl_weight < 0 or self.learning_rate <= 0:
-            raise ValueError("kl_weight must be >= 0 and learning_rate > 0")
+        if self.kl_weight < 0 or self.learning_rate <= 0 or self.anchor_weight < 0:
+            raise ValueError("kl_weight and anchor_weight must be >= 0 and learning_rate > 0")
 
 
 class RBFLayer(nn.Module):
@@ -179,7 +182,7 @@ class PEARL(SoftActorCritic):
         critic_loss.backward()
         self.critic_optimizer.step()
 
-        actor_loss = self.policy_improvement_step(torch.cat([obs, task.detach()], -1))
+        actor_loss = self.policy_improvement_step(torch.cat([obs, task.detach()], -1), c.anchor_weight)
         soft_update(list(self.critic_target.parameters()), list(self.critic.parameters()), c.polyak)
         self.updates += 1
         return {"critic_loss": critic_loss.item(), "actor_loss": actor_loss, "kl": kl.item()}

@@ -138,13 +138,18 @@ class SoftActorCritic(ABC):
         """The entropy temperature."""
         return float(self.log_alpha.detach().exp())
 
-    def policy_improvement_step(self, actor_input: torch.Tensor) -> float:
+    def policy_improvement_step(self, actor_input: torch.Tensor, anchor_weight: float = 0.0) -> float:
         """SAC's actor and temperature steps on actor inputs (B, S); the critic is frozen meanwhile, so no
-        weight gradients are computed for it. Returns the actor loss."""
+        weight gradients are computed for it. With `anchor_weight` w > 0 the actor also minimises
+        w mean|Q| |a|^2, a pull toward the zero action in TD3+BC's scale-free form (Fujimoto & Gu 2021;
+        their alpha 2.5 is w 0.4). Returns the actor loss."""
         alpha = self.log_alpha.exp().detach()
         new_action, log_prob = self.actor(actor_input, generator=self.generator)
         self.critic.requires_grad_(False)
-        actor_loss = (alpha * log_prob - torch.minimum(*self.critic(actor_input, new_action))).mean()
+        q = torch.minimum(*self.critic(actor_input, new_action))
+        actor_loss = (alpha * log_prob - q).mean()
+        if anchor_weight:
+            actor_loss = actor_loss + anchor_weight * q.abs().mean().detach() * new_action.pow(2).sum(-1).mean()
         self.critic.requires_grad_(True)
         self.actor_optimizer.zero_grad()
         actor_loss.backward()

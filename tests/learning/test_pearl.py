@@ -74,7 +74,21 @@ def test_updates_fit_the_critic_and_train_the_encoder():
     assert any(not torch.equal(a, b) for a, b in zip(before, agent.encoder.parameters()))
 
 
+def test_the_anchor_pulls_the_actions_toward_zero():
+    context, batch = _meta_batch(np.random.default_rng(1), 4, 16)
+    obs = torch.as_tensor(np.random.default_rng(2).normal(size=(32, 2)).astype(np.float32))
+    sizes = []
+    for weight in (0.0, 5.0):
+        agent = PEARL(2, 2, PEARLConfig(learning_rate=3e-3, anchor_weight=weight, **SMALL), seed=0)
+        for _ in range(100):
+            agent.update(context, batch)
+        sizes.append(np.mean([np.abs(agent.act(o.numpy(), np.zeros(5), deterministic=True)).sum() for o in obs]))
+    assert sizes[1] < 0.5 * sizes[0]  # same seed, same data: only the anchor differs
+
+
 def test_bad_configs_fail():
+    with pytest.raises(ValueError, match="anchor_weight"):
+        PEARLConfig(anchor_weight=-1.0).validate()
     with pytest.raises(ValueError, match="rbf_units"):
         PEARLConfig(rbf_units=0).validate()
     with pytest.raises(ValueError, match="unknown conditioning"):
