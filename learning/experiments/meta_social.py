@@ -99,9 +99,9 @@ class SocialMetaConfig:
             raise ValueError(f"unknown experiment(s) {unknown}; valid: {', '.join(FAMILIES)}")
         if self.reward_scale is not None and not self.reward_scale > 0:
             raise ValueError(f"reward_scale must be > 0 (or None for each family's), got {self.reward_scale}")
-        shared = [e for e in self.experiments if reference_family(e) != e]
-        if self.meta.prior_worlds and shared:
-            raise ValueError(f"prior_worlds needs plain actions; {shared} take residual ones (set it to 0)")
+        residual = [e for e in self.experiments if FAMILIES[e].options.get("residual")]
+        if self.meta.prior_worlds and residual:
+            raise ValueError(f"prior_worlds needs plain actions; {residual} take residual ones (set it to 0)")
         if self.physics_test_tasks > self.meta.test_tasks:
             raise ValueError(f"physics_test_tasks {self.physics_test_tasks} > test_tasks {self.meta.test_tasks}")
         self.meta.validate()
