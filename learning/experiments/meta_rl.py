@@ -75,6 +75,9 @@ class MetaConfig:
     this many prior worlds, relabelled for the task (`scripted_prior`); 0: the agent's own data only."""
     replay_capacity: int = 10_000
     """Transitions kept per training task."""
+    reward_features: bool = False
+    """The encoder's context rows also hold each step's reward components, the features whose weights are the
+    task (`PEARLConfig.context_features`); False: PEARL's (s, a, r, s')."""
     latent: int = 5
     """d, the size of the task latent z."""
     seeds: tuple[int, ...] = (0, 1)
@@ -104,7 +107,10 @@ class MetaConfig:
             raise ValueError(f"unknown conditioning(s) {unknown}; valid: {', '.join(CONDITIONINGS)}")
         if self.tasks_per_iteration > self.train_tasks:
             raise ValueError(f"tasks_per_iteration {self.tasks_per_iteration} > train_tasks {self.train_tasks}")
-        self.pearl.validate()
+        if self.pearl.reward_decoder_weight and not self.reward_features:
+            raise ValueError("pearl.reward_decoder_weight > 0 needs reward_features (the decoder reads them)")
+        features = max(self.pearl.context_features, int(self.reward_features))  # meta_train counts the env's
+        dataclasses.replace(self.pearl, context_features=features).validate()
 
 
 def meta_test(
@@ -169,11 +175,19 @@ def meta_train(
     env.reset(seed=seed)
     check_spaces("PEARL", env.observation_space, env.action_space)
     obs_size, action_size = box_size(env.observation_space), box_size(env.action_space)
-    pearl_config = dataclasses.replace(config.pearl, conditioning=conditioning, latent=config.latent)  # type: ignore[arg-type]
+    features = len(getattr(env, "components", ())) if config.reward_features else 0
+    if config.reward_features and not features:
+        raise ValueError(f"reward_features: {type(env).__name__} names no reward components")
+    pearl_config = dataclasses.replace(
+        config.pearl,
+        conditioning=conditioning,  # type: ignore[arg-type]
+        latent=config.latent,
+        context_features=features,
+    )
     agent = PEARL(obs_size, action_size, pearl_config, seed=seed)
     shapes = {"obs": (obs_size,), "action": (action_size,), "reward": (), "next_obs": (obs_size,), "done": ()}
     buffers = [ReplayBuffer(config.replay_capacity, shapes) for _ in train_tasks]
-    contexts = [ReplayBuffer(400, {"transition": (2 * obs_size + action_size + 1,)}) for _ in train_tasks]
+    contexts = [ReplayBuffer(400, {"transition": (agent.context_width,)}) for _ in train_tasks]
     curve, env_steps, start = [], 0, time.perf_counter()
     kept, kept_score = agent, -np.inf
     for iteration in tqdm(range(config.iterations), desc=f"{conditioning} seed {seed}", leave=False):
@@ -184,9 +198,9 @@ def meta_train(
                 mean, variance = agent.posterior(contexts[task].sample(config.context_size, rng)["transition"])
                 z_posterior = (mean + np.sqrt(variance) * rng.standard_normal(config.latent)).astype(np.float32)
             for z in (agent.prior_sample(rng), z_posterior):
-                for obs, action, reward, next_obs, done in rollout(agent, env, z):
+                for obs, action, reward, next_obs, done, row in rollout(agent, env, z):
                     buffers[task].add(obs=obs, action=action, reward=reward, next_obs=next_obs, done=done)
-                    contexts[task].add(transition=transition_vector(obs, action, reward, next_obs))
+                    contexts[task].add(transition=row)
                     env_steps += 1
         prior_size = 0 if prior is None else len(prior)
         ready = [t for t in range(len(train_tasks)) if buffers[t].size + prior_size >= config.batch_size]
@@ -194,7 +208,7 @@ def meta_train(
         for _ in range(config.gradient_steps):
             tasks = rng.choice(ready, min(config.meta_batch, len(ready)), replace=False)
             context = torch.as_tensor(
-                np.stack([_context(contexts[t], prior, t, config.context_size, rng) for t in tasks])
+                np.stack([_context(contexts[t], prior, t, config.context_size, rng, features) for t in tasks])
             )
             samples = [_batch(buffers[t], prior, t, config.batch_size, rng) for t in tasks]
             batch = {k: torch.as_tensor(np.stack([s[k] for s in samples])) for k in shapes}
@@ -241,14 +255,15 @@ def _batch(buffer: ReplayBuffer, prior: PriorData | None, task: int, size: int, 
 
 
 def _context(
-    contexts: ReplayBuffer, prior: PriorData | None, task: int, size: int, rng: np.random.Generator
+    contexts: ReplayBuffer, prior: PriorData | None, task: int, size: int, rng: np.random.Generator, features: int
 ) -> np.ndarray:
-    """`size` context rows (size, 2 S + A + 1) of task `task`: its recent transitions, or before it has any
-    the prior data relabelled for it."""
+    """`size` context rows (size, 2 S + A + 1 + features) of task `task`: its recent transitions, or before it
+    has any the prior data relabelled for it."""
     if contexts.size or prior is None:
         return contexts.sample(size, rng)["transition"]
     rows = prior.take(task, rng.integers(0, len(prior), size=size))
-    return transition_vector(rows["obs"], rows["action"], rows["reward"], rows["next_obs"])
+    extra = rows["components"] if features else None
+    return transition_vector(rows["obs"], rows["action"], rows["reward"], rows["next_obs"], extra)
 
 
 class SACPolicy:

@@ -32,18 +32,21 @@ class PriorData:
     next_obs: np.ndarray  # (N, S) float32
     done: np.ndarray  # (N,) float32, 1 where the episode terminated (not truncated)
     rewards: np.ndarray  # (T, N) float32, unscaled (the agent applies its reward scale)
+    components: np.ndarray  # (N, C) float32, the raw reward components (context features)
 
     def __len__(self) -> int:
         return len(self.done)
 
     def take(self, task: int, index: np.ndarray) -> dict[str, np.ndarray]:
-        """Rows `index` (B,) as a replay batch of training task `task`: obs, action, reward, next_obs, done."""
+        """Rows `index` (B,) as a replay batch of training task `task`: obs, action, reward, next_obs, done,
+        and the raw reward components."""
         return {
             "obs": self.obs[index],
             "action": self.action[index],
             "reward": self.rewards[task, index],
             "next_obs": self.next_obs[index],
             "done": self.done[index],
+            "components": self.components[index],
         }
 
 
@@ -67,7 +70,8 @@ def scripted_prior(env: TwinEnv, tasks: list[Task], worlds: int) -> PriorData:
                     for key, value in zip(rows, step):
                         rows[key].append(np.asarray(value, np.float32))
                     obs, done = next_obs, terminated or truncated
-    components = scale_components(np.array(rows["components"], float), env.task_input_ranges())
+    raw = np.array(rows["components"], np.float32)
+    components = scale_components(raw.astype(float), env.task_input_ranges())
     rewards = np.stack([task.rewards(components) for task in tasks]).astype(np.float32)
     return PriorData(
         obs=np.array(rows["obs"]),
@@ -75,4 +79,5 @@ def scripted_prior(env: TwinEnv, tasks: list[Task], worlds: int) -> PriorData:
         next_obs=np.array(rows["next_obs"]),
         done=np.array(rows["done"]),
         rewards=rewards,
+        components=raw,
     )

@@ -1,9 +1,10 @@
 """PEARL (Rakelly et al. 2019) and RBF-PEARL (D6.5 section 5.1.3), on top of SAC.
 
-- Context encoder: an MLP (3 x 200) maps each transition (s, a, r, s') to a Gaussian factor
-  (mu, sigma^2); the posterior q(z | c) is their product; its KL to N(0, I), summed over the tasks of
-  the meta-batch as in PEARL's code and weighted by beta, joins the critic loss; the encoder learns
-  through both.
+- Context encoder: an MLP (3 x 200) maps each transition (s, a, r, s'), optionally followed by the step's
+  reward components (`context_features`), to a Gaussian factor (mu, sigma^2); the posterior q(z | c) is
+  their product; its KL to N(0, I), summed over the tasks of the meta-batch as in PEARL's code and
+  weighted by beta, joins the critic loss; the encoder learns through both (and, optionally, through a
+  reward decoder that predicts the context's rewards from z and the features: `reward_decoder_weight`).
 - Actor and twin critic (3 x 300) take (s, z~), with z~ = z (PEARL), an RBF layer's output
   z~_(j,i) = exp(-delta_(j,i) (z_j - c_(j,i))^2), k units per latent dimension (RBF-PEARL, centres
   and scales trainable or fixed), or a linear + ReLU layer with k d outputs (the parameter-matched
@@ -59,6 +60,14 @@ class PEARLConfig:
     anchor_weight: float = 0.0
     """w of the actor's pull toward the zero action (`SoftActorCritic.policy_improvement_step`); with residual
     actions the zero action is the script's, so w > 0 is behaviour regularisation toward it. 0: PEARL's."""
+    context_features: int = 0
+    """F, reward features appended to every context row after (s, a, r, s'): the step's reward components,
+    whose weights are the task (successor features' known features, Barreto et al. 2017). 0: PEARL's rows."""
+    reward_decoder_weight: float = 0.0
+    """lambda of a reward-prediction loss on the encoder (needs context_features): an MLP (2 x 64) predicts
+    each context row's reward from (z, its features) with z drawn from that context's posterior, and
+    lambda times its mean squared error joins the critic loss (VariBAD's reward decoder, Zintgraf et al.
+    2020), so that z must hold what tells the tasks' rewards apart. 0: PEARL's encoder, trained by the critic."""
 
     def validate(self) -> None:
         """Raise ValueError before any training on bad values."""
@@ -69,8 +78,13 @@ class PEARLConfig:
             raise ValueError(f"latent size and rbf_units (k) must be >= 1, got {self.latent}, {self.rbf_units}")
         if self.conditioning not in ("pearl", "rbf", "matched"):
             raise ValueError(f"unknown conditioning '{self.conditioning}'; valid: pearl, rbf, matched")
-        if self.kl_weight < 0 or self.learning_rate <= 0 or self.anchor_weight < 0:
-            raise ValueError("kl_weight and anchor_weight must be >= 0 and learning_rate > 0")
+        weights = (self.kl_weight, self.anchor_weight, self.context_features, self.reward_decoder_weight)
+        if min(weights) < 0 or self.learning_rate <= 0:
+            raise ValueError(
+                "kl_weight, anchor_weight, context_features and reward_decoder_weight must be >= 0, learning_rate > 0"
+            )
+        if self.reward_decoder_weight and not self.context_features:
+            raise ValueError("reward_decoder_weight > 0 needs context_features > 0 (the decoder reads the features)")
 
 
 class RBFLayer(nn.Module):
@@ -99,7 +113,8 @@ def task_conditioning(config: PEARLConfig, generator: torch.Generator) -> tuple[
 
 
 class ContextEncoder(nn.Module):
-    """(s, a, r, s') transitions (T, C) -> posterior mean and variance (d,) each, product of factors."""
+    """Context rows (T, C) ((s, a, r, s'), and features) -> posterior mean and variance (d,) each, product of
+    factors."""
 
     def __init__(self, transition: int, latent: int, hidden: tuple[int, ...]) -> None:
         super().__init__()
@@ -123,12 +138,19 @@ class PEARL(SoftActorCritic):
         self.config.validate()
         self.generator = torch.Generator().manual_seed(seed)
         c = self.config
+        self.context_width = 2 * observations + actions + 1 + c.context_features  # C of a context row
         self.encoder = built_with(
-            self.generator, lambda: ContextEncoder(2 * observations + actions + 1, c.latent, c.encoder_hidden)
+            self.generator, lambda: ContextEncoder(self.context_width, c.latent, c.encoder_hidden)
         )
         self.conditioning, conditioned = task_conditioning(c, self.generator)
         self._build_actor_critic(observations + conditioned, actions, c.hidden, 1.0, -float(actions))
+        self.reward_decoder: nn.Module | None = None  # (z, features) -> reward, with reward_decoder_weight > 0
+        if c.reward_decoder_weight:
+            self.reward_decoder = built_with(self.generator, lambda: mlp(c.latent + c.context_features, (64, 64), 1))
+        self._reward_column = observations + actions  # where a context row holds r
         critic_parameters = [*self.critic.parameters(), *self.encoder.parameters(), *self.conditioning.parameters()]
+        if self.reward_decoder is not None:
+            critic_parameters += list(self.reward_decoder.parameters())
         self.critic_optimizer = torch.optim.Adam(critic_parameters, lr=c.learning_rate)
         self.actor_optimizer = torch.optim.Adam(self.actor.parameters(), lr=c.learning_rate)
         self.alpha_optimizer = torch.optim.Adam([self.log_alpha], lr=c.learning_rate)
@@ -178,6 +200,10 @@ class PEARL(SoftActorCritic):
             target = reward + c.discount * (1 - done) * (q_next - alpha * next_log_prob)
         q1, q2 = self.critic(torch.cat([obs, task], -1), action)
         critic_loss = nn.functional.mse_loss(q1, target) + nn.functional.mse_loss(q2, target) + c.kl_weight * kl
+        losses: dict[str, torch.Tensor] = {}
+        if self.reward_decoder is not None:
+            losses["reward_prediction_loss"] = self._reward_prediction_loss(context, z)
+            critic_loss = critic_loss + c.reward_decoder_weight * losses["reward_prediction_loss"]
         self.critic_optimizer.zero_grad()
         critic_loss.backward()
         self.critic_optimizer.step()
@@ -185,10 +211,21 @@ class PEARL(SoftActorCritic):
         actor_loss = self.policy_improvement_step(torch.cat([obs, task.detach()], -1), c.anchor_weight)
         soft_update(list(self.critic_target.parameters()), list(self.critic.parameters()), c.polyak)
         self.updates += 1
-        return {"critic_loss": critic_loss.item(), "actor_loss": actor_loss, "kl": kl.item()}
+        extra = {name: loss.item() for name, loss in losses.items()}
+        return {"critic_loss": critic_loss.item(), "actor_loss": actor_loss, "kl": kl.item(), **extra}
+
+    def _reward_prediction_loss(self, context: torch.Tensor, z: torch.Tensor) -> torch.Tensor:
+        """Mean squared error of the decoder's rewards for context rows (M, T, C) given each task's z (M, d)."""
+        if self.reward_decoder is None:
+            raise RuntimeError("PEARL: no reward decoder (reward_decoder_weight is 0)")
+        features = context[..., -self.config.context_features :]
+        latent = z[:, None, :].expand(-1, context.shape[1], -1)
+        predicted = self.reward_decoder(torch.cat([latent, features], -1))[..., 0]
+        return nn.functional.mse_loss(predicted, context[..., self._reward_column])
 
     def _modules(self) -> dict[str, Any]:
-        return {"encoder": self.encoder, "conditioning": self.conditioning, **super()._modules()}
+        decoder = {} if self.reward_decoder is None else {"reward_decoder": self.reward_decoder}
+        return {"encoder": self.encoder, "conditioning": self.conditioning, **decoder, **super()._modules()}
 
     def _identity(self) -> tuple[str, list[int]]:
         return f"PEARL/{self.config.conditioning}", self._shape

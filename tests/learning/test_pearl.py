@@ -220,3 +220,76 @@ def test_oracle_sees_the_task_and_is_scored_on_common_worlds():
     assert {0.1, 1.0, 2.0, 0.5, 2.5} <= set(seen)
     assert np.shape(result["final"]["returns"]) == (2, 3) and result["final"]["updates"] == 4
     assert [entry[0] for entry in result["curve"]] == [1, 2]
+
+
+def test_reward_features_join_the_context_and_explain_its_reward(tmp_path):
+    from ari_twin.learning.envs.reward_families import ConvexTask
+    from ari_twin.learning.experiments import meta_rl
+    from ari_twin.learning.experiments.families import FAMILIES
+    from ari_twin.learning.experiments.rollouts import infer_task, rollout
+
+    env = FAMILIES["nav-convex-residual"].make_env(episode_steps=6)
+    config = MetaConfig(iterations=1, gradient_steps=1, exploration_steps=6, reward_features=True, **FEW_TASKS)
+    config = dataclasses.replace(config, pearl=PEARLConfig(reward_decoder_weight=1.0, **SMALL))
+    tasks = [ConvexTask(tuple(w)) for w in np.random.default_rng(0).dirichlet(np.ones(5), 6)]
+    agent = meta_rl.meta_train(config, env, tasks[:4], tasks[4:], "rbf", seed=0)["agent"]
+    size = int(np.prod(env.observation_space.shape))
+    assert agent.config.context_features == 5 and agent.context_width == 2 * size + 2 + 1 + 5
+    assert agent.reward_decoder is not None and agent.updates == 1
+    env.set_task(tasks[0])
+    rows = np.array([step[-1] for step in rollout(agent, env, np.zeros(5, np.float32))])
+    reward, features = rows[:, size + 2], rows[:, -5:]  # a row is (s, a, r, s', features)
+    np.testing.assert_allclose(reward, features @ np.array(tasks[0].weights), rtol=1e-5, atol=1e-5)
+    mean, _ = infer_task(agent, env, 6, np.random.default_rng(1))
+    restored, _ = PEARL.from_policy(agent.save_policy(tmp_path / "policy.pt"))
+    assert restored.config.context_features == 5
+    np.testing.assert_allclose(restored.posterior(rows)[0], agent.posterior(rows)[0])
+    assert mean.shape == (5,) and np.isfinite(mean).all()
+
+
+def test_reward_features_need_an_env_that_reports_them():
+    from ari_twin.learning.experiments import meta_rl
+    from ari_twin.learning.experiments.rollouts import step_features
+
+    config = MetaConfig(iterations=1, gradient_steps=1, reward_features=True, pearl=PEARLConfig(**SMALL), **FEW_TASKS)
+    with pytest.raises(ValueError, match="names no reward components"):
+        meta_rl.meta_train(config, PointRobotEnv(), [0.2, 1.0, 1.8, 2.6], [0.6, 2.2], "rbf", seed=0)
+    with pytest.raises(ValueError, match="context_features 3"):
+        step_features({"reward_components": {"a": 1.0, "b": 2.0}}, 3)
+    assert step_features({}, 0).shape == (0,)
+    with pytest.raises(ValueError, match="context_features"):
+        PEARLConfig(context_features=-1).validate()
+
+
+def test_the_reward_decoder_makes_z_tell_the_tasks_apart(tmp_path):
+    # two tasks whose rewards weigh two features oppositely: a decoder that ignores z cannot do better than
+    # predicting their average, a mean squared error of 0.5 on unit-normal features
+    rng = np.random.default_rng(0)
+    features = rng.normal(size=(2, 32, 2)).astype(np.float32)
+    rewards = np.stack([features[0, :, 0], features[1, :, 1]])  # task 0: w (1, 0); task 1: w (0, 1)
+    obs, action = rng.normal(size=(2, 32, 2)), rng.normal(size=(2, 32, 2))
+    rows = np.concatenate([obs, action, rewards[..., None], obs, features], -1).astype(np.float32)
+    context = torch.as_tensor(rows)
+    _, batch = _meta_batch(rng, 2, 8)
+    config = PEARLConfig(learning_rate=3e-3, context_features=2, reward_decoder_weight=1.0, **SMALL)
+    agent = PEARL(2, 2, config, seed=0)
+    first = agent.update(context, batch)["reward_prediction_loss"]
+    for _ in range(400):
+        last = agent.update(context, batch)["reward_prediction_loss"]
+    assert first > 0.3 and last < 0.1
+    means = [agent.posterior(rows[t])[0] for t in range(2)]
+    assert np.linalg.norm(means[0] - means[1]) > 0.5
+    restored = PEARL(2, 2, config, seed=3)
+    restored.load(agent.save(tmp_path / "decoder.pt"))  # the decoder travels with a full checkpoint
+    for a, b in zip(agent.reward_decoder.parameters(), restored.reward_decoder.parameters()):
+        torch.testing.assert_close(a, b)
+    with pytest.raises(ValueError, match="needs context_features"):
+        PEARLConfig(reward_decoder_weight=1.0).validate()
+    with pytest.raises(ValueError, match="reward_decoder_weight"):
+        PEARLConfig(context_features=2, reward_decoder_weight=-1.0).validate()
+
+
+def test_meta_configs_check_the_decoder_before_training():
+    with pytest.raises(ValueError, match="needs reward_features"):
+        MetaConfig(pearl=PEARLConfig(reward_decoder_weight=1.0)).validate()
+    MetaConfig(reward_features=True, pearl=PEARLConfig(reward_decoder_weight=1.0)).validate()

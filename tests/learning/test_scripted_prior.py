@@ -29,6 +29,7 @@ def test_prior_rewards_are_what_each_scripted_episode_earns_under_each_task(norm
         for t, task in enumerate(TASKS):
             episode = run_episode(env, scripted_policy(env, name), seed, task)
             np.testing.assert_allclose(prior.rewards[t, rows], episode.rewards, rtol=1e-5, atol=1e-5)
+        np.testing.assert_allclose(prior.components[rows], episode.components, rtol=1e-6)  # raw, as the env says
         first_obs, _ = env.reset(seed=seed)
         np.testing.assert_array_equal(prior.obs[rows][0], first_obs)
         np.testing.assert_array_equal(prior.obs[rows][1:], prior.next_obs[rows][:-1])  # one episode, in order
@@ -55,6 +56,7 @@ def _prior(rows: int) -> PriorData:
         next_obs=np.repeat(index[:, None], 3, 1) + 1,
         done=np.zeros(rows, np.float32),
         rewards=np.stack([index, -index]),  # task 1's reward is minus task 0's
+        components=np.stack([index, 2 * index], axis=1),
     )
 
 
@@ -82,8 +84,11 @@ def test_batches_mix_the_tasks_replay_and_its_relabelled_prior_in_proportion():
 def test_a_task_without_context_takes_it_from_the_prior_until_it_has_its_own():
     rng = np.random.default_rng(1)
     contexts = ReplayBuffer(10, {"transition": (3 + 2 + 1 + 3,)})
-    rows = _context(contexts, _prior(5), 1, 4, rng)  # (s, a, r, s') with task 1's reward
+    rows = _context(contexts, _prior(5), 1, 4, rng, 0)  # (s, a, r, s') with task 1's reward
     np.testing.assert_array_equal(rows[:, 5], -rows[:, 0])
     np.testing.assert_array_equal(rows[:, 6], rows[:, 0] + 1)
+    with_features = _context(contexts, _prior(5), 1, 4, rng, 2)  # and the step's components after them
+    assert with_features.shape == (4, 9 + 2)
+    np.testing.assert_array_equal(with_features[:, -2:], with_features[:, [0, 0]] * [1, 2])
     contexts.add(transition=np.full(9, 5.0))
-    assert (_context(contexts, _prior(5), 1, 4, rng) == 5.0).all()
+    assert (_context(contexts, _prior(5), 1, 4, rng, 0) == 5.0).all()
