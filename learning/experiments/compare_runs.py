@@ -16,8 +16,7 @@ from pathlib import Path
 import numpy as np
 
 from ari_twin.base.errors import ConfigError
-from ari_twin.learning.evaluation.statistics import paired_comparison
-from ari_twin.learning.experiments.meta_social import final_returns
+from ari_twin.learning.experiments.meta_social import final_returns, paired_by_seed_and_task
 
 
 def load_runs(folder: Path, method: str) -> dict[int, dict]:
@@ -53,10 +52,7 @@ def compare_runs(a: dict[int, dict], b: dict[int, dict]) -> dict:
         result[label] = {
             "a_mean": float(np.mean(ours)),
             "b_mean": float(np.mean(theirs)),
-            "by_task": paired_comparison(np.concatenate(ours), np.concatenate(theirs)),
-            "by_seed": paired_comparison(np.array([x.mean() for x in ours]), np.array([y.mean() for y in theirs]))
-            if len(seeds) > 1
-            else None,
+            **paired_by_seed_and_task(ours, theirs),
         }
     return result
 

@@ -275,14 +275,21 @@ def kept_against_last(kept: list[dict], last: list[dict]) -> dict:
     """The policies kept by validation against the last ones of the same runs (one final each a seed):
     when they were kept (updates), the last ones' mean return, and kept - last paired by seed and by
     (seed, task) on the common worlds (None where there are fewer than two pairs)."""
-    by_task = [np.mean(f["adapted"], axis=1) for f in kept], [np.mean(f["adapted"], axis=1) for f in last]
-    by_seed = [float(np.mean(t)) for t in by_task[0]], [float(np.mean(t)) for t in by_task[1]]
+    ours, theirs = [np.mean(f["adapted"], axis=1) for f in kept], [np.mean(f["adapted"], axis=1) for f in last]
     return {
         "updates": [f["updates"] for f in kept],
-        "last_return_mean": float(np.mean(by_seed[1])),
-        "by_seed": paired_comparison(np.array(by_seed[0]), np.array(by_seed[1])) if len(kept) > 1 else None,
-        "by_task": paired_comparison(np.concatenate(by_task[0]), np.concatenate(by_task[1])),
+        "last_return_mean": float(np.mean(theirs)),
+        **paired_by_seed_and_task(ours, theirs),
     }
+
+
+def paired_by_seed_and_task(ours: list[np.ndarray], theirs: list[np.ndarray]) -> dict:
+    """ours - theirs from per-task returns (tasks,) of the same seeds, in the same order: paired by (seed, task)
+    ("by_task") and by seed over the task means ("by_seed", None for a single seed)."""
+    by_seed = None
+    if len(ours) > 1:
+        by_seed = paired_comparison(np.array([x.mean() for x in ours]), np.array([y.mean() for y in theirs]))
+    return {"by_seed": by_seed, "by_task": paired_comparison(np.concatenate(ours), np.concatenate(theirs))}
 
 
 def claims(runs: dict, references: dict[str, np.ndarray], name: str) -> dict[str, dict]:

@@ -200,10 +200,11 @@ class PEARL(SoftActorCritic):
             target = reward + c.discount * (1 - done) * (q_next - alpha * next_log_prob)
         q1, q2 = self.critic(torch.cat([obs, task], -1), action)
         critic_loss = nn.functional.mse_loss(q1, target) + nn.functional.mse_loss(q2, target) + c.kl_weight * kl
-        losses: dict[str, torch.Tensor] = {}
+        extra = {}
         if self.reward_decoder is not None:
-            losses["reward_prediction_loss"] = self._reward_prediction_loss(context, z)
-            critic_loss = critic_loss + c.reward_decoder_weight * losses["reward_prediction_loss"]
+            prediction_loss = self._reward_prediction_loss(self.reward_decoder, context, z)
+            critic_loss = critic_loss + c.reward_decoder_weight * prediction_loss
+            extra["reward_prediction_loss"] = prediction_loss.item()
         self.critic_optimizer.zero_grad()
         critic_loss.backward()
         self.critic_optimizer.step()
@@ -211,16 +212,13 @@ class PEARL(SoftActorCritic):
         actor_loss = self.policy_improvement_step(torch.cat([obs, task.detach()], -1), c.anchor_weight)
         soft_update(list(self.critic_target.parameters()), list(self.critic.parameters()), c.polyak)
         self.updates += 1
-        extra = {name: loss.item() for name, loss in losses.items()}
         return {"critic_loss": critic_loss.item(), "actor_loss": actor_loss, "kl": kl.item(), **extra}
 
-    def _reward_prediction_loss(self, context: torch.Tensor, z: torch.Tensor) -> torch.Tensor:
-        """Mean squared error of the decoder's rewards for context rows (M, T, C) given each task's z (M, d)."""
-        if self.reward_decoder is None:
-            raise RuntimeError("PEARL: no reward decoder (reward_decoder_weight is 0)")
+    def _reward_prediction_loss(self, decoder: nn.Module, context: torch.Tensor, z: torch.Tensor) -> torch.Tensor:
+        """Mean squared error of `decoder`'s rewards for context rows (M, T, C) given each task's z (M, d)."""
         features = context[..., -self.config.context_features :]
         latent = z[:, None, :].expand(-1, context.shape[1], -1)
-        predicted = self.reward_decoder(torch.cat([latent, features], -1))[..., 0]
+        predicted = decoder(torch.cat([latent, features], -1))[..., 0]
         return nn.functional.mse_loss(predicted, context[..., self._reward_column])
 
     def _modules(self) -> dict[str, Any]:
