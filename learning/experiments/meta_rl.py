@@ -107,8 +107,8 @@ class MetaConfig:
             raise ValueError(f"unknown conditioning(s) {unknown}; valid: {', '.join(CONDITIONINGS)}")
         if self.tasks_per_iteration > self.train_tasks:
             raise ValueError(f"tasks_per_iteration {self.tasks_per_iteration} > train_tasks {self.train_tasks}")
-        if self.pearl.reward_decoder_weight and not self.reward_features:
-            raise ValueError("pearl.reward_decoder_weight > 0 needs reward_features (the decoder reads them)")
+        if (self.pearl.reward_decoder_weight or self.pearl.encoder == "regression") and not self.reward_features:
+            raise ValueError("pearl.reward_decoder_weight > 0 and pearl.encoder 'regression' need reward_features")
         features = max(self.pearl.context_features, int(self.reward_features))  # meta_train counts the env's
         dataclasses.replace(self.pearl, context_features=features).validate()
 
@@ -323,11 +323,13 @@ def oracle_train(
     describe: Callable[[Any], np.ndarray],
     seed: int,
     writer: Any = None,
+    evaluation_base: int = 0,
 ) -> dict:
     """The task-conditioned oracle: one SAC that sees the true task (`describe(task)`, (D,)) beside the
     observation, trained on the meta-training tasks with PEARL's budget (episodes per iteration, gradient
     steps, transitions per step = meta_batch x batch_size); scored on the test tasks on the common
-    evaluation worlds. Returns its curve [(iteration, env steps, metrics)] and final metrics."""
+    evaluation worlds of `evaluation_base` (run-policy's `--seed`). Returns its curve [(iteration, env steps,
+    metrics)] and final metrics."""
     torch.set_num_threads(1)
     rng = np.random.default_rng([seed, 0x0AC1E])
     env.reset(seed=seed)
@@ -360,8 +362,8 @@ def oracle_train(
         log_scalars(writer, "train", {k: float(np.mean([step[k] for step in losses])) for k in losses[0]}, env_steps)
         if (iteration + 1) % config.eval_every == 0 or iteration + 1 == config.iterations:
             final = iteration + 1 == config.iterations
-            seeds = world_seeds("evaluation", config.evaluation_worlds if final else config.curve_worlds)
-            returns = []
+            count = config.evaluation_worlds if final else config.curve_worlds
+            seeds, returns = world_seeds("evaluation", count, base=evaluation_base), []
             for task, task_input in zip(test_tasks, test_inputs):
                 env.set_task(task)
                 policy = SACPolicy(agent, scale, task_input)

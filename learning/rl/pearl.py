@@ -2,9 +2,10 @@
 
 - Context encoder: an MLP (3 x 200) maps each transition (s, a, r, s'), optionally followed by the step's
   reward components (`context_features`), to a Gaussian factor (mu, sigma^2); the posterior q(z | c) is
-  their product; its KL to N(0, I), summed over the tasks of the meta-batch as in PEARL's code and
-  weighted by beta, joins the critic loss; the encoder learns through both (and, optionally, through a
-  reward decoder that predicts the context's rewards from z and the features: `reward_decoder_weight`).
+  their product (or, with `encoder="regression"`, an MLP of the context's least-squares task weights); its
+  KL to N(0, I), summed over the tasks of the meta-batch as in PEARL's code and weighted by beta, joins the
+  critic loss; the encoder learns through both (and, optionally, through a reward decoder that predicts the
+  context's rewards from z and the features: `reward_decoder_weight`).
 - Actor and twin critic (3 x 300) take (s, z~), with z~ = z (PEARL), an RBF layer's output
   z~_(j,i) = exp(-delta_(j,i) (z_j - c_(j,i))^2), k units per latent dimension (RBF-PEARL, centres
   and scales trainable or fixed), or a linear + ReLU layer with k d outputs (the parameter-matched
@@ -29,6 +30,8 @@ from ari_twin.learning.rl.networks import built_with, mlp
 from ari_twin.learning.rl.sac import MAX_LAYER_WIDTH, SoftActorCritic, soft_update
 
 Conditioning = Literal["pearl", "rbf", "matched"]
+Encoder = Literal["factors", "regression"]
+RIDGE = 1e-3  # epsilon of the regression encoder's ridge, relative to the features' mean square per row
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -43,6 +46,9 @@ class PEARLConfig:
     """k, RBF units (or matched-layer outputs) per latent dimension."""
     rbf_trainable: bool = True
     """Whether the RBF centres and scales learn."""
+    encoder: Encoder = "factors"
+    """How the context becomes q(z | c): factors (PEARL's product of per-row Gaussian factors) or regression
+    (`RegressionEncoder`: needs context_features)."""
     encoder_hidden: tuple[int, ...] = (200, 200, 200)
     """Hidden layer widths of the context encoder."""
     hidden: tuple[int, ...] = (300, 300, 300)
@@ -85,6 +91,10 @@ class PEARLConfig:
             )
         if self.reward_decoder_weight and not self.context_features:
             raise ValueError("reward_decoder_weight > 0 needs context_features > 0 (the decoder reads the features)")
+        if self.encoder not in ("factors", "regression"):
+            raise ValueError(f"unknown encoder '{self.encoder}'; valid: factors, regression")
+        if self.encoder == "regression" and not self.context_features:
+            raise ValueError("encoder 'regression' needs context_features > 0 (it regresses rewards on them)")
 
 
 class RBFLayer(nn.Module):
@@ -130,6 +140,38 @@ class ContextEncoder(nn.Module):
         return posterior_variance * (mu / variance).sum(dim=-2), posterior_variance
 
 
+class RegressionEncoder(nn.Module):
+    """Context rows (T, C) ending in F reward features -> posterior mean and variance (d,) each: the ridge
+    least-squares weights w^ = (Phi^T Phi / T + eps I)^-1 Phi^T r / T of the rows' rewards r (T,) on their
+    features Phi (T, F) (eps = RIDGE x the features' mean square), mapped by an MLP.
+
+    A product of diagonal Gaussian factors, one per row, cannot solve for weights that each row only
+    constrains in one combination (r = w . phi): its mean is a precision-weighted average of per-row
+    guesses. Pooling first, as Conditional Neural Processes do (Garnelo et al. 2018), lets the encoder
+    read the task where rewards are linear in known features (successor features, Barreto et al. 2017).
+    """
+
+    def __init__(self, reward_column: int, features: int, latent: int, hidden: tuple[int, ...]) -> None:
+        super().__init__()
+        self.net = mlp(features, hidden, 2 * latent)
+        self.reward_column, self.features, self.latent = reward_column, features, latent
+
+    def forward(self, context: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+        """context (..., T, C) -> (mean (..., d), variance (..., d))."""
+        mu, raw = self.net(self.task_weights(context)).split(self.latent, dim=-1)
+        return mu, nn.functional.softplus(raw).clamp(min=1e-7)
+
+    def task_weights(self, context: torch.Tensor) -> torch.Tensor:
+        """context (..., T, C) -> w^ (..., F), solved in float64."""
+        phi = context[..., -self.features :].double()
+        reward = context[..., self.reward_column].double()
+        rows = context.shape[-2]
+        gram = phi.mT @ phi / rows
+        ridge = RIDGE * gram.diagonal(dim1=-2, dim2=-1).mean(-1).clamp(min=1e-6)
+        gram = gram + ridge[..., None, None] * torch.eye(self.features, dtype=torch.float64)
+        return torch.linalg.solve(gram, (phi.mT @ reward[..., None] / rows))[..., 0].to(context.dtype)
+
+
 class PEARL(SoftActorCritic):
     """PEARL / RBF-PEARL agent: encoder, task conditioning, SAC actor and critic conditioned on z."""
 
@@ -139,15 +181,20 @@ class PEARL(SoftActorCritic):
         self.generator = torch.Generator().manual_seed(seed)
         c = self.config
         self.context_width = 2 * observations + actions + 1 + c.context_features  # C of a context row
-        self.encoder = built_with(
-            self.generator, lambda: ContextEncoder(self.context_width, c.latent, c.encoder_hidden)
+        self._reward_column = observations + actions  # where a context row holds r
+        self.encoder: ContextEncoder | RegressionEncoder = built_with(
+            self.generator,
+            lambda: (
+                RegressionEncoder(self._reward_column, c.context_features, c.latent, c.encoder_hidden)
+                if c.encoder == "regression"
+                else ContextEncoder(self.context_width, c.latent, c.encoder_hidden)
+            ),
         )
         self.conditioning, conditioned = task_conditioning(c, self.generator)
         self._build_actor_critic(observations + conditioned, actions, c.hidden, 1.0, -float(actions))
         self.reward_decoder: nn.Module | None = None  # (z, features) -> reward, with reward_decoder_weight > 0
         if c.reward_decoder_weight:
             self.reward_decoder = built_with(self.generator, lambda: mlp(c.latent + c.context_features, (64, 64), 1))
-        self._reward_column = observations + actions  # where a context row holds r
         critic_parameters = [*self.critic.parameters(), *self.encoder.parameters(), *self.conditioning.parameters()]
         if self.reward_decoder is not None:
             critic_parameters += list(self.reward_decoder.parameters())

@@ -222,7 +222,8 @@ def test_oracle_sees_the_task_and_is_scored_on_common_worlds():
     assert [entry[0] for entry in result["curve"]] == [1, 2]
 
 
-def test_reward_features_join_the_context_and_explain_its_reward(tmp_path):
+@pytest.mark.parametrize("encoder", ["factors", "regression"])
+def test_reward_features_join_the_context_and_explain_its_reward(tmp_path, encoder):
     from ari_twin.learning.envs.reward_families import ConvexTask
     from ari_twin.learning.experiments import meta_rl
     from ari_twin.learning.experiments.families import FAMILIES
@@ -230,7 +231,7 @@ def test_reward_features_join_the_context_and_explain_its_reward(tmp_path):
 
     env = FAMILIES["nav-convex-residual"].make_env(episode_steps=6)
     config = MetaConfig(iterations=1, gradient_steps=1, exploration_steps=6, reward_features=True, **FEW_TASKS)
-    config = dataclasses.replace(config, pearl=PEARLConfig(reward_decoder_weight=1.0, **SMALL))
+    config = dataclasses.replace(config, pearl=PEARLConfig(encoder=encoder, reward_decoder_weight=1.0, **SMALL))
     tasks = [ConvexTask(tuple(w)) for w in np.random.default_rng(0).dirichlet(np.ones(5), 6)]
     agent = meta_rl.meta_train(config, env, tasks[:4], tasks[4:], "rbf", seed=0)["agent"]
     size = int(np.prod(env.observation_space.shape))
@@ -242,7 +243,7 @@ def test_reward_features_join_the_context_and_explain_its_reward(tmp_path):
     np.testing.assert_allclose(reward, features @ np.array(tasks[0].weights), rtol=1e-5, atol=1e-5)
     mean, _ = infer_task(agent, env, 6, np.random.default_rng(1))
     restored, _ = PEARL.from_policy(agent.save_policy(tmp_path / "policy.pt"))
-    assert restored.config.context_features == 5
+    assert restored.config.context_features == 5 and restored.config.encoder == encoder
     np.testing.assert_allclose(restored.posterior(rows)[0], agent.posterior(rows)[0])
     assert mean.shape == (5,) and np.isfinite(mean).all()
 
@@ -290,6 +291,62 @@ def test_the_reward_decoder_makes_z_tell_the_tasks_apart(tmp_path):
 
 
 def test_meta_configs_check_the_decoder_before_training():
-    with pytest.raises(ValueError, match="needs reward_features"):
+    with pytest.raises(ValueError, match="need reward_features"):
         MetaConfig(pearl=PEARLConfig(reward_decoder_weight=1.0)).validate()
     MetaConfig(reward_features=True, pearl=PEARLConfig(reward_decoder_weight=1.0)).validate()
+
+
+def _linear_reward_rows(rng: np.random.Generator, weights: np.ndarray, rows: int) -> np.ndarray:
+    """Context rows (tasks, rows, 2 + 2 + 1 + 2 + F) of a 2-D observation, 2-D action agent whose rewards are
+    r = w . phi for each task's weights (tasks, F) and unit-normal features phi."""
+    tasks, count = weights.shape
+    features = rng.normal(size=(tasks, rows, count))
+    obs, action = rng.normal(size=(tasks, rows, 2)), rng.normal(size=(tasks, rows, 2))
+    reward = features @ weights[..., None]
+    return np.concatenate([obs, action, reward, obs, features], -1).astype(np.float32)
+
+
+def test_the_regression_encoder_reads_the_task_weights_from_the_context(tmp_path):
+    rng = np.random.default_rng(0)
+    weights = rng.dirichlet(np.ones(5), 4)
+    rows = _linear_reward_rows(rng, weights, 40)
+    config = PEARLConfig(encoder="regression", context_features=5, **SMALL)
+    agent = PEARL(2, 2, config, seed=0)
+    estimated = agent.encoder.task_weights(torch.as_tensor(rows)).numpy()
+    np.testing.assert_allclose(estimated, weights, atol=5e-3)  # the ridge biases them by ~1e-3
+    silent = rows.copy()
+    silent[..., -1] = 0.0  # a component that never fires: its weight reads 0, the others stay exact
+    silent[..., 4] = (silent[..., -5:-1] @ weights[:, :4, None])[..., 0]
+    estimated = agent.encoder.task_weights(torch.as_tensor(silent)).numpy()
+    np.testing.assert_allclose(estimated[:, :4], weights[:, :4], atol=5e-3)
+    np.testing.assert_allclose(estimated[:, 4], 0.0, atol=1e-6)
+    mean, variance = agent.posterior(rows[0])
+    np.testing.assert_allclose(agent.posterior(rows[0][::-1].copy())[0], mean, rtol=1e-5, atol=1e-6)
+    assert mean.shape == variance.shape == (5,) and (variance > 0).all()
+    restored, _ = PEARL.from_policy(agent.save_policy(tmp_path / "policy.pt"))
+    assert restored.config.encoder == "regression"
+    np.testing.assert_allclose(restored.posterior(rows[1])[0], agent.posterior(rows[1])[0])
+
+
+def test_the_regression_encoder_learns_through_the_critic_and_decoder():
+    rng = np.random.default_rng(1)
+    rows = torch.as_tensor(_linear_reward_rows(rng, np.eye(2), 32))  # two tasks, one feature each
+    _, batch = _meta_batch(rng, 2, 8)
+    config = PEARLConfig(encoder="regression", context_features=2, reward_decoder_weight=1.0, **SMALL)
+    agent = PEARL(2, 2, dataclasses.replace(config, learning_rate=3e-3), seed=0)
+    before = [p.detach().clone() for p in agent.encoder.parameters()]
+    first = agent.update(rows, batch)["reward_prediction_loss"]
+    for _ in range(300):
+        last = agent.update(rows, batch)["reward_prediction_loss"]
+    assert all(not torch.equal(a, b) for a, b in zip(before, agent.encoder.parameters()))
+    assert first > 0.3 and last < 0.1  # z-blind, the decoder's floor is 0.5
+
+
+def test_the_regression_encoder_needs_features():
+    with pytest.raises(ValueError, match="encoder 'regression' needs context_features"):
+        PEARLConfig(encoder="regression").validate()
+    with pytest.raises(ValueError, match="unknown encoder 'mean'"):
+        PEARLConfig(encoder="mean").validate()  # type: ignore[arg-type]
+    with pytest.raises(ValueError, match="need reward_features"):
+        MetaConfig(pearl=PEARLConfig(encoder="regression")).validate()
+    MetaConfig(reward_features=True, pearl=PEARLConfig(encoder="regression")).validate()
