@@ -17,13 +17,13 @@ import dataclasses
 import json
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
 
 import numpy as np
 
 from ari_twin.base.atomic import atomic_output
 from ari_twin.learning.envs import ari_env_class
-from ari_twin.learning.envs.reward_families import parse_task_spec
+from ari_twin.learning.envs.reward_families import Task, parse_task_spec
+from ari_twin.learning.envs.twin_env import TwinEnv
 from ari_twin.learning.evaluation.episodes import run_episode, world_seeds
 from ari_twin.learning.evaluation.policies import reference_policy
 from ari_twin.learning.evaluation.statistics import paired_comparison
@@ -68,11 +68,11 @@ class SpecialistConfig:
         self.parsed_task()
         self.meta.validate()
 
-    def parsed_task(self) -> Any:
+    def parsed_task(self) -> Task:
         """The task of `task` for the family's environment."""
         return parse_task_spec(self.task, len(ari_env_class(FAMILIES[self.family].env).components))
 
-    def make_env(self, family: str) -> Any:
+    def make_env(self, family: str) -> TwinEnv:
         """`family`'s environment on the task, with `episode_steps`."""
         options = {} if self.episode_steps is None else {"episode_steps": self.episode_steps}
         return FAMILIES[family].make_env(task=self.parsed_task(), **options)

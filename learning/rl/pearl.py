@@ -122,6 +122,17 @@ def task_conditioning(config: PEARLConfig, generator: torch.Generator) -> tuple[
     return nn.Identity(), d
 
 
+def factor_variance(raw: torch.Tensor) -> torch.Tensor:
+    """An encoder's raw variance outputs -> positive variances (softplus, floored at 1e-7)."""
+    return nn.functional.softplus(raw).clamp(min=1e-7)
+
+
+def rewards_and_features(context: torch.Tensor, reward_column: int, features: int) -> tuple[torch.Tensor, torch.Tensor]:
+    """Context rows (..., T, C) ending in `features` reward features -> their rewards (..., T) and features
+    (..., T, F)."""
+    return context[..., reward_column], context[..., -features:]
+
+
 class ContextEncoder(nn.Module):
     """Context rows (T, C) ((s, a, r, s'), and features) -> posterior mean and variance (d,) each, product of
     factors."""
@@ -134,7 +145,7 @@ class ContextEncoder(nn.Module):
     def forward(self, context: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
         """context (..., T, C) -> (mean (..., d), variance (..., d))."""
         mu, raw = self.net(context).split(self.latent, dim=-1)
-        variance = nn.functional.softplus(raw).clamp(min=1e-7)
+        variance = factor_variance(raw)
         precision = (1.0 / variance).sum(dim=-2)
         posterior_variance = 1.0 / precision
         return posterior_variance * (mu / variance).sum(dim=-2), posterior_variance
@@ -159,12 +170,12 @@ class RegressionEncoder(nn.Module):
     def forward(self, context: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
         """context (..., T, C) -> (mean (..., d), variance (..., d))."""
         mu, raw = self.net(self.task_weights(context)).split(self.latent, dim=-1)
-        return mu, nn.functional.softplus(raw).clamp(min=1e-7)
+        return mu, factor_variance(raw)
 
     def task_weights(self, context: torch.Tensor) -> torch.Tensor:
         """context (..., T, C) -> w^ (..., F), solved in float64."""
-        phi = context[..., -self.features :].double()
-        reward = context[..., self.reward_column].double()
+        reward, features = rewards_and_features(context, self.reward_column, self.features)
+        phi, reward = features.double(), reward.double()
         rows = context.shape[-2]
         gram = phi.mT @ phi / rows
         ridge = RIDGE * gram.diagonal(dim1=-2, dim2=-1).mean(-1).clamp(min=1e-6)
@@ -263,10 +274,10 @@ class PEARL(SoftActorCritic):
 
     def _reward_prediction_loss(self, decoder: nn.Module, context: torch.Tensor, z: torch.Tensor) -> torch.Tensor:
         """Mean squared error of `decoder`'s rewards for context rows (M, T, C) given each task's z (M, d)."""
-        features = context[..., -self.config.context_features :]
+        reward, features = rewards_and_features(context, self._reward_column, self.config.context_features)
         latent = z[:, None, :].expand(-1, context.shape[1], -1)
         predicted = decoder(torch.cat([latent, features], -1))[..., 0]
-        return nn.functional.mse_loss(predicted, context[..., self._reward_column])
+        return nn.functional.mse_loss(predicted, reward)
 
     def _modules(self) -> dict[str, Any]:
         decoder = {} if self.reward_decoder is None else {"reward_decoder": self.reward_decoder}
