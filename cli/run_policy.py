@@ -28,7 +28,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "--scripted",
         default=None,
         help="a scripted reference instead of a checkpoint: still | random | best-fixed | go-to-goal | sweep | "
-        "any name of evaluation.scripted (e.g. look-at:0.5,0)",
+        "any name of evaluation.scripted (e.g. look-at:0.5,0) | planner (social-nav: the clairvoyant rollout "
+        "planner over best-fixed, an upper reference, about 12 s an episode)",
     )
     parser.add_argument("--env", required=True, choices=ENVS)
     parser.add_argument(

@@ -17,6 +17,7 @@ from ari_twin.learning.envs import ARI_ENVS
 from ari_twin.learning.envs.task_conditioned import TaskConditionedEnv
 from ari_twin.learning.envs.twin_env import TwinEnv
 from ari_twin.learning.evaluation.episodes import Policy, kept_generator, world_seeds
+from ari_twin.learning.evaluation.planner import RolloutPlanner
 from ari_twin.learning.evaluation.scripted import BEST_FIXED, scripted_policy
 from ari_twin.learning.experiments.families import FAMILIES, reference_family
 from ari_twin.learning.experiments.rollouts import action_scale, infer_task
@@ -88,6 +89,9 @@ def family_name(env_name: str, task_family: str, given: str | None, metadata: di
 
 
 def reference_policy(env: TwinEnv, name: str, family: str) -> Policy:
-    """A scripted reference by name; "best-fixed" is the family's best fixed scripted policy (headroom check;
-    a residual family's is its plain family's)."""
-    return scripted_policy(env, BEST_FIXED[reference_family(family)] if name == "best-fixed" else name)
+    """A reference by name: a scripted policy; "best-fixed", the family's best fixed scripted policy (headroom
+    check; a residual family's is its plain family's); "planner", the rollout planner over it (navigation)."""
+    best_fixed = BEST_FIXED[reference_family(family)]
+    if name == "planner":
+        return RolloutPlanner(env, scripted_policy(env, best_fixed))
+    return scripted_policy(env, best_fixed if name == "best-fixed" else name)

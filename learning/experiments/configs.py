@@ -70,7 +70,17 @@ def load_config(cls: type[T], path: Path | str) -> T:
 
 
 def field_docs(cls: type) -> dict[str, str]:
-    """{field: docstring} of a dataclass, read from the string literal under each annotated field."""
+    """{field: docstring} of a dataclass and the dataclasses it derives from, read from the string literal
+    under each annotated field."""
+    docs: dict[str, str] = {}
+    for klass in reversed(cls.__mro__):
+        if dataclasses.is_dataclass(klass):
+            docs.update(_own_field_docs(klass))
+    return docs
+
+
+def _own_field_docs(cls: type) -> dict[str, str]:
+    """{field: docstring} of the fields written in `cls`'s own body."""
     body = ast.parse(textwrap.dedent(inspect.getsource(cls))).body[0]
     if not isinstance(body, ast.ClassDef):
         raise TypeError(f"{cls!r} is not a class")

@@ -15,7 +15,9 @@ from ari_twin.learning.experiments.crowdnav_sac import CrowdNavSACConfig
 from ari_twin.learning.experiments.entry import config_flags, experiment_parser, parse_config
 from ari_twin.learning.experiments.meta_rl import MetaConfig
 from ari_twin.learning.experiments.meta_social import SocialMetaConfig
+from ari_twin.learning.experiments.planning_oracle import PlannerConfig
 from ari_twin.learning.experiments.racer_transfer import RacerTransferConfig
+from ari_twin.learning.experiments.rollout_policy import RolloutPolicyConfig
 from ari_twin.learning.experiments.sac_pendulum import PendulumConfig
 from ari_twin.learning.experiments.social_nav_bench import SocialNavBenchConfig
 from ari_twin.learning.navigation.crowd_env import CrowdNavConfig
@@ -34,6 +36,8 @@ CONFIGS = [
     SocialNavBenchConfig,
     CrowdNavSACConfig,
     CrowdNavConfig,
+    PlannerConfig,
+    RolloutPolicyConfig,
 ]
 
 
