@@ -24,10 +24,9 @@ from ari_twin.base.atomic import atomic_output
 from ari_twin.learning.envs.reward_families import Task, parse_task_spec, task_from_dict
 from ari_twin.learning.envs.social_nav import AriSocialNavEnv
 from ari_twin.learning.envs.twin_env import TwinEnv
-from ari_twin.learning.evaluation.episodes import run_episode, world_seeds
+from ari_twin.learning.evaluation.episodes import Policy, run_episode, world_seeds
 from ari_twin.learning.evaluation.planner import BASE_CANDIDATE, Foresight, RolloutPlanner
 from ari_twin.learning.evaluation.policies import reference_policy
-from ari_twin.learning.evaluation.scripted import BEST_FIXED
 from ari_twin.learning.evaluation.statistics import normalised_score, paired_comparison
 from ari_twin.learning.experiments.entry import experiment_parser, parse_config, start_run
 from ari_twin.learning.experiments.families import FAMILIES
@@ -123,11 +122,16 @@ def compared_config(results: Path) -> dict:
     return json.loads((results.parent.parent / "config.json").read_text())["meta"]
 
 
+def returns_of(env: TwinEnv, policy: Policy, worlds: list[int]) -> np.ndarray:
+    """The policy's returns (W,) on `worlds`."""
+    return np.array([run_episode(env, policy, w).total for w in worlds])
+
+
 def planner_return(args: tuple[PlannerConfig, dict, int]) -> float:
     """The planner's return on one (task, world), its base the family's best fixed script."""
     config, task, world = args
     env = config.make_env(task_from_dict(task, len(AriSocialNavEnv.components)))
-    base = reference_policy(env, BEST_FIXED[config.family], config.family)
+    base = reference_policy(env, "best-fixed", config.family)
     planner = RolloutPlanner(env, base, config.candidates(), config.replan_every, config.foresight)
     return run_episode(env, planner, world).total
 
@@ -152,8 +156,7 @@ def run_policy_part(config: PlannerConfig) -> dict:
     planner = planner_returns(config, [task], worlds, "run-policy worlds")[0]
     env = config.make_env(task)
     references = {
-        name: np.array([run_episode(env, reference_policy(env, name, config.family), w).total for w in worlds])
-        for name in RUN_POLICY_REFERENCES
+        name: returns_of(env, reference_policy(env, name, config.family), worlds) for name in RUN_POLICY_REFERENCES
     }
     return {
         "task": task.to_dict(),

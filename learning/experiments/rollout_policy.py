@@ -24,13 +24,12 @@ import torch
 from tqdm import tqdm
 
 from ari_twin.base.atomic import atomic_output
-from ari_twin.learning.envs.twin_env import TwinEnv
 from ari_twin.learning.evaluation.episodes import Policy, run_episode, world_seeds
 from ari_twin.learning.evaluation.planner import BASE_CANDIDATE, RolloutPlanner, corrected
 from ari_twin.learning.evaluation.policies import reference_policy
 from ari_twin.learning.evaluation.statistics import paired_comparison
 from ari_twin.learning.experiments.entry import experiment_parser, parse_config, start_run
-from ari_twin.learning.experiments.planning_oracle import PlanningSetup
+from ari_twin.learning.experiments.planning_oracle import RUN_POLICY_REFERENCES, PlanningSetup, returns_of
 from ari_twin.learning.experiments.runner import run_jobs
 from ari_twin.learning.rl.networks import built_with, mlp
 
@@ -196,11 +195,6 @@ class AdvantagePolicy:
         return corrected(self.base(obs), self.choice)
 
 
-def returns_of(env: TwinEnv, policy: Policy, worlds: list[int]) -> np.ndarray:
-    """The policy's returns (W,) on `worlds`."""
-    return np.array([run_episode(env, policy, w).total for w in worlds])
-
-
 def main() -> None:
     """Command line: collect (resuming), fit, choose the margin, score; results.json."""
     parser = experiment_parser(__doc__, Path("results/rollout_policy"), RolloutPolicyConfig)
@@ -227,7 +221,7 @@ def main() -> None:
     worlds = world_seeds("evaluation", config.episodes, base=config.eval_seed)
     learned = returns_of(env, AdvantagePolicy(model, base, config, steps, margin), worlds)
     references = {
-        name: returns_of(env, reference_policy(env, name, config.family), worlds) for name in ("still", "best-fixed")
+        name: returns_of(env, reference_policy(env, name, config.family), worlds) for name in RUN_POLICY_REFERENCES
     }
     results = {
         "command": command,
@@ -244,17 +238,8 @@ def main() -> None:
     }
     with atomic_output(args.out / "results.json") as tmp:
         tmp.write_text(json.dumps(results, indent=1))
-    print(
-        json.dumps(
-            {
-                "fit": report,
-                "margin": margin,
-                "learned": float(learned.mean()),
-                **{k: float(r.mean()) for k, r in references.items()},
-            },
-            indent=1,
-        )
-    )
+    script = float(references["best-fixed"].mean())
+    print(f"margin {margin}: learned {learned.mean():.2f}, best fixed script {script:.2f}; fit {json.dumps(report)}")
 
 
 if __name__ == "__main__":
