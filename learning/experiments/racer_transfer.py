@@ -4,15 +4,17 @@ Run: `python -m ari_twin.learning.experiments.racer_transfer [--tasks 8 --steps-
 --workers 2 --ray-address ADDRESS --out DIR]`. Every run draws its own task sequence (the same for all agents
 of that run) from the seed; runs and agents are independent jobs, run in parallel local processes
 (one torch thread each) or on a Ray cluster; the same seeds give the same results either way.
-Writes the resolved config, per-episode returns, a summary with mean +- standard error and Welch's
-t-tests, a plot, and TensorBoard logs.
+Writes the resolved config, per-episode returns, a summary with mean +- standard error and paired
+t-tests, a plot, and TensorBoard logs. Each finished (agent, run) job is written to `runs/<agent>_run<r>.json`
+at once, and a rerun with the same config resumes from them (`--restart` runs every job again), so a run at
+D6.5's budget (37 tasks, 10 runs) can span sessions.
 """
 
 from __future__ import annotations
 
 import json
 import time
-from dataclasses import dataclass, field
+from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -20,6 +22,8 @@ import torch
 from tqdm import tqdm
 
 from ari_twin.base.atomic import atomic_output
+from ari_twin.base.errors import ConfigError
+from ari_twin.base.jsonio import write_json
 from ari_twin.learning.envs.racer import EPISODE_STEPS, RacerEnv, RacerTask
 from ari_twin.learning.evaluation.statistics import holm_correct, paired_comparison
 from ari_twin.learning.evaluation.verdicts import update_verdicts, verdict
@@ -172,15 +176,49 @@ def ordering_verdicts(returns: dict[str, np.ndarray]) -> list[dict]:
     return [verdict(test, claim) for claim, test in tests.items()]
 
 
-def run_experiment(config: RacerTransferConfig, out: Path) -> dict:
-    """Run every (agent, run) job and write config.json, returns.json, summary.json and returns.png into out."""
+JOB_INDEPENDENT_FIELDS = ("agents", "runs", "workers", "ray_address")
+"""Config fields a finished job's returns do not depend on: a resumed run may change them."""
+
+
+def _run_path(out: Path, algorithm: str, run: int) -> Path:
+    return out / "runs" / f"{algorithm}_run{run}.json"
+
+
+def check_resumable(config: RacerTransferConfig, out: Path) -> None:
+    """ConfigError if `out` holds finished jobs made with a config that differs in a field their returns
+    depend on (tasks, steps per task, seed, the agents' hyperparameters)."""
+    saved_path = out / "config.json"
+    if not saved_path.is_file() or not any((out / "runs").glob("*_run*.json")):
+        return
+    saved, current = json.loads(saved_path.read_text()), json.loads(json.dumps(asdict(config)))
+    changed = [k for k in current if k not in JOB_INDEPENDENT_FIELDS and saved.get(k) != current[k]]
+    if changed:
+        raise ConfigError(
+            f"{out}: its finished jobs were made with other {', '.join(changed)}; use another --out or --restart"
+        )
+
+
+def run_experiment(config: RacerTransferConfig, out: Path, restart: bool = False) -> dict:
+    """Run every (agent, run) job not yet in out/runs/ (all of them if `restart`) and write config.json,
+    returns.json, summary.json and returns.png into out."""
     config.validate()
+    if not restart:
+        check_resumable(config, out)
     command = start_run(out, config)
-    jobs = [(config, name, run, out) for run in range(config.runs) for name in config.agents]
     results: dict[str, dict[int, list[float]]] = {name: {} for name in config.agents}
+    jobs = []
+    for run in range(config.runs):
+        for name in config.agents:
+            path = _run_path(out, name, run)
+            if path.is_file() and not restart:
+                results[name][run] = json.loads(path.read_text())
+            else:
+                jobs.append((config, name, run, out))
+    print(f"{config.runs * len(config.agents) - len(jobs)} racer jobs already done; running {len(jobs)}")
     for name, run, returns in tqdm(
         run_jobs(_job, jobs, config.workers, config.ray_address), total=len(jobs), desc="racer jobs", unit="job"
     ):
+        write_json(_run_path(out, name, run), returns, indent=None)
         results[name][run] = returns
     arrays = {name: np.array([runs[r] for r in sorted(runs)]) for name, runs in results.items()}
     with atomic_output(out / "returns.json") as tmp:
@@ -209,12 +247,13 @@ def main() -> None:
     parser = experiment_parser(__doc__, Path("results/racer_transfer"), RacerTransferConfig)
     parser.add_argument("--verdicts", type=Path, default=None, help="default: OUT/../verdicts.json")
     parser.add_argument("--analyse-only", action="store_true", help="redo summary, plot and verdicts from returns.json")
+    parser.add_argument("--restart", action="store_true", help="run every job again (default: resume from runs/)")
     args, config = parse_config(parser, RacerTransferConfig)
     args.verdicts = args.verdicts or args.out.parent / "verdicts.json"
     if args.analyse_only:
         summary = analyse(config, args.out, args.verdicts)
     else:
-        run_experiment(config, args.out)
+        run_experiment(config, args.out, args.restart)
         summary = analyse(config, args.out, args.verdicts)
     for name, s in summary["agents"].items():
         print(f"{name:7s} mean return per episode {s['mean_return']:.1f} ± {s['standard_error']:.1f}")

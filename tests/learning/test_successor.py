@@ -138,6 +138,28 @@ def test_results_do_not_depend_on_where_jobs_run(tmp_path):
     assert serial["agents"] == on_ray["agents"]
 
 
+def test_a_rerun_resumes_from_the_finished_jobs_and_refuses_another_config(tmp_path):
+    from ari_twin.base.errors import ConfigError
+    from ari_twin.learning.experiments.racer_transfer import run_experiment
+
+    out = tmp_path / "racer"
+    base = RacerTransferConfig(agents=("QL",), tasks=1, steps_per_task=200, runs=2, workers=1)
+    run_experiment(base, out)
+    first = json.loads((out / "returns.json").read_text())["QL"]
+    done = json.loads((out / "runs" / "QL_run1.json").read_text())
+    assert len(first) == 2 and len(done) == 1  # two runs of one 200-step episode
+    (out / "runs" / "QL_run1.json").write_text(json.dumps([done[0] + 1000.0]))  # a finished job is not rerun
+    (out / "runs" / "QL_run0.json").unlink()  # a missing one is, with the same result
+    run_experiment(dataclasses.replace(base, workers=2), out)
+    assert json.loads((out / "returns.json").read_text())["QL"] == [first[0], [round(done[0] + 1000.0, 3)]]
+    run_experiment(dataclasses.replace(base, runs=3), out)  # more runs: the finished ones are kept
+    assert json.loads((out / "returns.json").read_text())["QL"][1] == [round(done[0] + 1000.0, 3)]
+    with pytest.raises(ConfigError, match=r"racer: its finished jobs were made with other tasks"):
+        run_experiment(dataclasses.replace(base, tasks=2), out)
+    run_experiment(base, out, restart=True)
+    assert json.loads((out / "runs" / "QL_run1.json").read_text()) == done
+
+
 def test_configs_round_trip_through_json_and_reject_unknown_fields(tmp_path):
     from ari_twin.learning.experiments.configs import from_dict, load_config
 
