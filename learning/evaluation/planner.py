@@ -15,8 +15,14 @@ With `foresight="constant-velocity"` it forgets what the observation does not sh
 person's goal is replaced by a point 10 m ahead along their velocity (their facing while they stand), clipped
 into the room: the constant-velocity prediction (Schöller et al. 2020, IEEE RA-L 5:1696). Their later goals
 come from a stream of the planner's own, the same for every candidate of a decision. The guarantee above then
-no longer holds.
-Cost: about len(candidates) x (remaining steps) simulated steps every `replan_every` steps.
+no longer holds. `foresight="current-goals"` keeps each person's present goal and forgets only what the crowd
+will draw later (new goals, turns of speech, joining and leaving groups come from the planner's stream): the
+planner knows what everyone intends now, as a perfect intention estimator would, but not what they will choose.
+Without clairvoyance one copy is one draw of an uncertain future, and the argmax over candidates of one draw
+each picks the luckiest, not the best (the winner's curse): `samples` copies per candidate, each with its own
+stream shared by all the candidates of a decision (common random numbers), average it out, so that the
+planner estimates each candidate's expected return (Monte Carlo rollout, Tesauro and Galperin 1996, NIPS).
+Cost: about len(candidates) x samples x (remaining steps) simulated steps every `replan_every` steps.
 """
 
 from __future__ import annotations
@@ -40,7 +46,8 @@ DEFAULT_CANDIDATES = tuple((turn, speed) for speed in (1.0, 0.5, 0.0) for turn i
 DEFAULT_REPLAN_EVERY = 5  # steps (1 s) a chosen correction is held
 PREDICTION_DISTANCE_M = 10.0  # how far ahead a person's predicted goal lies (constant-velocity foresight)
 ROOM_CLEARANCE_M = 0.6  # predicted goals are kept this far from the walls (the crowd's free_point clearance)
-Foresight = Literal["clairvoyant", "constant-velocity"]
+Foresight = Literal["clairvoyant", "current-goals", "constant-velocity"]
+FORESIGHTS: tuple[Foresight, ...] = ("clairvoyant", "current-goals", "constant-velocity")
 
 
 def forget_intentions(crowd: Crowd, rng: np.random.Generator) -> None:
@@ -51,6 +58,11 @@ def forget_intentions(crowd: Crowd, rng: np.random.Generator) -> None:
     direction = np.where(moving[:, None], crowd.velocity / np.maximum(speed, 1e-9)[:, None], facing)
     ahead = crowd.position + PREDICTION_DISTANCE_M * direction
     crowd.goal = np.clip(ahead, ROOM_CLEARANCE_M, crowd.room - ROOM_CLEARANCE_M)
+    crowd.rng = rng
+
+
+def forget_later_choices(crowd: Crowd, rng: np.random.Generator) -> None:
+    """Keep the people's present goals; what the crowd draws from now on comes from `rng`."""
     crowd.rng = rng
 
 
@@ -72,6 +84,7 @@ class RolloutPlanner:
         candidates: Sequence[tuple[float, float]] = DEFAULT_CANDIDATES,
         replan_every: int = DEFAULT_REPLAN_EVERY,
         foresight: Foresight = "clairvoyant",
+        samples: int = 1,
     ) -> None:
         if not isinstance(env, AriSocialNavEnv) or env.config.residual:
             what = "residual actions" if isinstance(env, AriSocialNavEnv) else type(env).__name__
@@ -81,9 +94,14 @@ class RolloutPlanner:
         pairs = [(float(turn), float(speed)) for turn, speed in candidates]
         if replan_every < 1:
             raise ConfigError(f"planner replan_every must be >= 1 step, got {replan_every}")
-        if foresight not in ("clairvoyant", "constant-velocity"):
-            raise ConfigError(f"planner foresight must be 'clairvoyant' or 'constant-velocity', got {foresight!r}")
+        if foresight not in FORESIGHTS:
+            raise ConfigError(f"planner foresight must be one of {', '.join(FORESIGHTS)}, got {foresight!r}")
+        if samples < 1 or (foresight == "clairvoyant" and samples != 1):
+            raise ConfigError(
+                f"planner samples must be >= 1, and 1 when clairvoyant (its copies are the real future), got {samples}"
+            )
         self.env, self.base, self.replan_every, self.foresight = env, base, replan_every, foresight
+        self.samples = samples
         self.world = 0
         self.candidates = [BASE_CANDIDATE, *(c for c in pairs if c != BASE_CANDIDATE)]
         self.choice, self.steps = BASE_CANDIDATE, 0
@@ -103,11 +121,17 @@ class RolloutPlanner:
         return corrected(self.base(obs), self.choice)
 
     def rollout_return(self, obs: np.ndarray, candidate: tuple[float, float]) -> float:
-        """The return to the episode's end, on a copy of the env in its present state, of holding `candidate`
-        for `replan_every` steps and then following the base policy."""
+        """The mean over `samples` copies of the env in its present state of the return to the episode's end of
+        holding `candidate` for `replan_every` steps and then following the base policy."""
+        return float(np.mean([self.sampled_return(obs, candidate, sample) for sample in range(self.samples)]))
+
+    def sampled_return(self, obs: np.ndarray, candidate: tuple[float, float], sample: int) -> float:
+        """`rollout_return` on one copy; without clairvoyance its future is the stream of (world, step, sample)."""
         env, base = copy.deepcopy(self.env), copy.deepcopy(self.base)
-        if self.foresight == "constant-velocity" and isinstance(env, AriSocialNavEnv):
-            forget_intentions(env.twin.crowd, np.random.default_rng([self.world, self.steps]))
+        if self.foresight != "clairvoyant" and isinstance(env, AriSocialNavEnv):
+            forget = forget_intentions if self.foresight == "constant-velocity" else forget_later_choices
+            stream = [self.world, self.steps, *([sample] if sample else [])]  # sample 0: the one-sample planner's
+            forget(env.twin.crowd, np.random.default_rng(stream))
         total, steps, done = 0.0, 0, False
         while not done:
             action = base(obs)

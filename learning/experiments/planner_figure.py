@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import textwrap
 from pathlib import Path
 
 import numpy as np
@@ -48,7 +49,8 @@ def plot(runs: dict[str, tuple[np.ndarray, np.ndarray]], path: Path) -> None:
         ax.errorbar(x, mean, [[mean - low], [high - mean]], fmt="o", color="tab:red", capsize=6, zorder=2)
         ax.annotate(f"{mean:+.1f}\np {comparison['p']:.1g}", (x + 0.22, mean), fontsize=8, va="center")
     ax.axhline(0.0, color="k", lw=0.8)
-    ax.set_xticks(range(len(runs)), list(runs), fontsize=8)
+    labels = [textwrap.fill(name.replace("_", " "), 16) for name in runs]  # folder names, wrapped
+    ax.set_xticks(range(len(runs)), labels, fontsize=8)
     ax.set_xlim(-0.5, len(runs) - 0.2)
     ax.set_ylabel("return − best fixed script's (same world)")
     ax.set_title("run-policy's worlds: each dot a world, red: mean and 95 % CI", fontsize=9)

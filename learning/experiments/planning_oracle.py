@@ -25,7 +25,7 @@ from ari_twin.learning.envs.reward_families import Task, parse_task_spec, task_f
 from ari_twin.learning.envs.social_nav import AriSocialNavEnv
 from ari_twin.learning.envs.twin_env import TwinEnv
 from ari_twin.learning.evaluation.episodes import Policy, run_episode, world_seeds
-from ari_twin.learning.evaluation.planner import BASE_CANDIDATE, Foresight, RolloutPlanner
+from ari_twin.learning.evaluation.planner import BASE_CANDIDATE, FORESIGHTS, Foresight, RolloutPlanner
 from ari_twin.learning.evaluation.policies import reference_policy
 from ari_twin.learning.evaluation.statistics import normalised_score, paired_comparison
 from ari_twin.learning.experiments.entry import experiment_parser, parse_config, start_run
@@ -96,7 +96,10 @@ class PlannerConfig(PlanningSetup):
     evaluation_worlds: int = 5
     """Evaluation worlds per meta-test task (meta_social's)."""
     foresight: Foresight = "clairvoyant"
-    """What the planner's copies know of the people: their real future, or constant-velocity predictions."""
+    """What the planner's copies know of the people: their real future (clairvoyant), their present goals but
+    not their later choices (current-goals), or constant-velocity predictions."""
+    samples: int = 1
+    """Sampled futures averaged per candidate without clairvoyance (1 when clairvoyant)."""
     references: str = "results/headroom/references.json"
     """The headroom check's references of the meta-test tasks (part b)."""
     compare: tuple[str, ...] = ("results/meta_social_residual_decoder/nav-convex-residual/results.json",)
@@ -107,6 +110,10 @@ class PlannerConfig(PlanningSetup):
         super().validate()
         if self.episodes < 2 or self.test_tasks < 0 or self.evaluation_worlds < 2:
             raise ValueError("episodes and evaluation_worlds must be >= 2, test_tasks >= 0")
+        if self.foresight not in FORESIGHTS:
+            raise ValueError(f"foresight must be one of {', '.join(FORESIGHTS)}, got {self.foresight!r}")
+        if self.samples < 1 or (self.foresight == "clairvoyant" and self.samples != 1):
+            raise ValueError(f"samples must be >= 1, and 1 when clairvoyant, got {self.samples}")
         needed = [self.references, *self.compare] if self.test_tasks else []
         missing = [path for path in needed if not Path(path).is_file()]
         if missing:
@@ -132,7 +139,7 @@ def planner_return(args: tuple[PlannerConfig, dict, int]) -> float:
     config, task, world = args
     env = config.make_env(task_from_dict(task, len(AriSocialNavEnv.components)))
     base = reference_policy(env, "best-fixed", config.family)
-    planner = RolloutPlanner(env, base, config.candidates(), config.replan_every, config.foresight)
+    planner = RolloutPlanner(env, base, config.candidates(), config.replan_every, config.foresight, config.samples)
     return run_episode(env, planner, world).total
 
 

@@ -74,6 +74,8 @@ def test_meta_test_part_normalises_references_and_methods_by_the_planner(tmp_pat
         ({"episodes": 1}, "episodes and evaluation_worlds must be >= 2"),
         ({"speeds": ()}, "one value each"),
         ({"test_tasks": 2, "references": "nowhere.json"}, "no such file: nowhere.json"),
+        ({"foresight": "psychic"}, "foresight must be one of clairvoyant, current-goals, constant-velocity"),
+        ({"samples": 2}, "samples must be >= 1, and 1 when clairvoyant"),
     ],
 )
 def test_bad_configs_are_refused_before_any_episode(change, message):

@@ -9,7 +9,13 @@ from ari_twin.base.errors import ConfigError
 from ari_twin.cli.policy_runs import PolicyRun, score
 from ari_twin.learning.envs.reward_families import parse_task_spec
 from ari_twin.learning.evaluation.episodes import run_episode, world_seeds
-from ari_twin.learning.evaluation.planner import BASE_CANDIDATE, RolloutPlanner, corrected, forget_intentions
+from ari_twin.learning.evaluation.planner import (
+    BASE_CANDIDATE,
+    RolloutPlanner,
+    corrected,
+    forget_intentions,
+    forget_later_choices,
+)
 from ari_twin.learning.evaluation.policies import reference_policy
 from ari_twin.learning.experiments.families import FAMILIES
 
@@ -87,14 +93,40 @@ def test_constant_velocity_foresight_puts_each_goal_ahead_of_the_person_inside_t
     assert crowd.rng is rng
 
 
-def test_a_planner_without_foresight_plans_only_on_its_copies_and_the_same_way_each_time():
+def test_current_goals_foresight_keeps_the_goals_and_forgets_only_the_crowds_later_draws():
+    env = short_env()
+    env.reset(seed=3)
+    crowd = env.twin.crowd
+    goals, rng = crowd.goal.copy(), np.random.default_rng(1)
+    forget_later_choices(crowd, rng)
+    np.testing.assert_array_equal(crowd.goal, goals)
+    assert crowd.rng is rng
+
+
+@pytest.mark.parametrize("foresight", ["constant-velocity", "current-goals"])
+def test_a_planner_without_foresight_plans_only_on_its_copies_and_the_same_way_each_time(foresight):
     env = short_env()
     world = world_seeds("evaluation", 1, base=3)[0]
-    alone = RolloutPlanner(env, go_to_goal(env), [BASE_CANDIDATE], replan_every=4, foresight="constant-velocity")
+    alone = RolloutPlanner(env, go_to_goal(env), [BASE_CANDIDATE], replan_every=4, foresight=foresight)
     np.testing.assert_array_equal(
         run_episode(env, alone, world).rewards, run_episode(env, go_to_goal(env), world).rewards
     )
-    planner = RolloutPlanner(env, go_to_goal(env), [(0.0, 0.0)], replan_every=6, foresight="constant-velocity")
+    planner = RolloutPlanner(env, go_to_goal(env), [(0.0, 0.0)], replan_every=6, foresight=foresight)
     assert run_episode(env, planner, world).total == run_episode(env, planner, world).total
     with pytest.raises(ConfigError, match="foresight must be"):
         RolloutPlanner(env, go_to_goal(env), foresight="psychic")  # type: ignore[arg-type]
+
+
+def test_sampled_futures_are_averaged_with_one_stream_per_sample_shared_by_the_candidates():
+    env = short_env()
+    obs, _ = env.reset(seed=world_seeds("evaluation", 1, base=3)[0])
+    one = RolloutPlanner(env, go_to_goal(env), replan_every=4, foresight="current-goals")
+    three = RolloutPlanner(env, go_to_goal(env), replan_every=4, foresight="current-goals", samples=3)
+    draws = [three.sampled_return(obs, (0.5, 1.0), k) for k in range(3)]
+    assert three.rollout_return(obs, (0.5, 1.0)) == pytest.approx(np.mean(draws))
+    assert draws[0] == one.rollout_return(obs, (0.5, 1.0))  # sample 0 is the one-sample planner's future
+    assert len(set(draws)) > 1, "three streams of later choices should not all give the same return"
+    with pytest.raises(ConfigError, match="samples must be >= 1, and 1 when clairvoyant"):
+        RolloutPlanner(env, go_to_goal(env), samples=2)
+    with pytest.raises(ConfigError, match="samples must be >= 1"):
+        RolloutPlanner(env, go_to_goal(env), foresight="current-goals", samples=0)
