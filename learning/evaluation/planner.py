@@ -50,6 +50,16 @@ Foresight = Literal["clairvoyant", "current-goals", "constant-velocity"]
 FORESIGHTS: tuple[Foresight, ...] = ("clairvoyant", "current-goals", "constant-velocity")
 
 
+def check_foresight(foresight: str, samples: int) -> None:
+    """ConfigError unless `foresight` is one of FORESIGHTS and `samples` >= 1 (1 when clairvoyant)."""
+    if foresight not in FORESIGHTS:
+        raise ConfigError(f"planner foresight must be one of {', '.join(FORESIGHTS)}, got {foresight!r}")
+    if samples < 1 or (foresight == "clairvoyant" and samples != 1):
+        raise ConfigError(
+            f"planner samples must be >= 1, and 1 when clairvoyant (its copies are the real future), got {samples}"
+        )
+
+
 def forget_intentions(crowd: Crowd, rng: np.random.Generator) -> None:
     """Replace the people's goals (N, 2) by constant-velocity predictions and their random stream by `rng`."""
     speed = row_norms(crowd.velocity)
@@ -94,12 +104,7 @@ class RolloutPlanner:
         pairs = [(float(turn), float(speed)) for turn, speed in candidates]
         if replan_every < 1:
             raise ConfigError(f"planner replan_every must be >= 1 step, got {replan_every}")
-        if foresight not in FORESIGHTS:
-            raise ConfigError(f"planner foresight must be one of {', '.join(FORESIGHTS)}, got {foresight!r}")
-        if samples < 1 or (foresight == "clairvoyant" and samples != 1):
-            raise ConfigError(
-                f"planner samples must be >= 1, and 1 when clairvoyant (its copies are the real future), got {samples}"
-            )
+        check_foresight(foresight, samples)
         self.env, self.base, self.replan_every, self.foresight = env, base, replan_every, foresight
         self.samples = samples
         self.world = 0

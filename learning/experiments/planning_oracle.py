@@ -25,7 +25,7 @@ from ari_twin.learning.envs.reward_families import Task, parse_task_spec, task_f
 from ari_twin.learning.envs.social_nav import AriSocialNavEnv
 from ari_twin.learning.envs.twin_env import TwinEnv
 from ari_twin.learning.evaluation.episodes import Policy, run_episode, world_seeds
-from ari_twin.learning.evaluation.planner import BASE_CANDIDATE, FORESIGHTS, Foresight, RolloutPlanner
+from ari_twin.learning.evaluation.planner import BASE_CANDIDATE, Foresight, RolloutPlanner, check_foresight
 from ari_twin.learning.evaluation.policies import reference_policy
 from ari_twin.learning.evaluation.statistics import normalised_score, paired_comparison
 from ari_twin.learning.experiments.entry import experiment_parser, parse_config, start_run
@@ -110,10 +110,7 @@ class PlannerConfig(PlanningSetup):
         super().validate()
         if self.episodes < 2 or self.test_tasks < 0 or self.evaluation_worlds < 2:
             raise ValueError("episodes and evaluation_worlds must be >= 2, test_tasks >= 0")
-        if self.foresight not in FORESIGHTS:
-            raise ValueError(f"foresight must be one of {', '.join(FORESIGHTS)}, got {self.foresight!r}")
-        if self.samples < 1 or (self.foresight == "clairvoyant" and self.samples != 1):
-            raise ValueError(f"samples must be >= 1, and 1 when clairvoyant, got {self.samples}")
+        check_foresight(self.foresight, self.samples)
         needed = [self.references, *self.compare] if self.test_tasks else []
         missing = [path for path in needed if not Path(path).is_file()]
         if missing:
