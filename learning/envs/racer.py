@@ -65,6 +65,18 @@ class RacerTask:
         return {"centres": [list(c) for c in self.centres], "widths": [list(w) for w in self.widths]}
 
 
+def drive(
+    position: np.ndarray, heading: np.ndarray | float, turn: np.ndarray | float, action: np.ndarray | int
+) -> tuple[np.ndarray, np.ndarray | float, np.ndarray | float]:
+    """One step of the car: positions (..., 2), headings [rad] (...), turn rates [rad/step] (...) and actions
+    (...; 0 straight, 1 left curve, 2 right curve) to the next (position, heading, turn rate)."""
+    command = np.array([0.0, TURN_RATE_RAD, -TURN_RATE_RAD])[action]
+    turn = MOMENTUM * turn + (1 - MOMENTUM) * command
+    heading = wrap_angle(heading + turn)
+    position = (position + SPEED * np.stack([np.cos(heading), np.sin(heading)], axis=-1)) % 1.0
+    return position, heading, turn
+
+
 def torus_distance(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """Distance on the unit torus between points (..., 2)."""
     d = np.abs(np.asarray(a) - np.asarray(b))
@@ -73,8 +85,8 @@ def torus_distance(a: np.ndarray, b: np.ndarray) -> np.ndarray:
 
 
 def features_of(position: np.ndarray) -> np.ndarray:
-    """Normalised distances (3,) from a position (2,) to the markers."""
-    return torus_distance(position[None, :], MARKERS) / MAX_DISTANCE
+    """Normalised distances (..., 3) from positions (..., 2) to the markers."""
+    return torus_distance(np.asarray(position)[..., None, :], MARKERS) / MAX_DISTANCE
 
 
 _CENTRES = (np.stack(np.meshgrid(np.arange(GRID), np.arange(GRID), indexing="ij"), -1).reshape(-1, 2) + 0.5) / GRID
@@ -102,6 +114,11 @@ class RacerEnv(gym.Env):
         self._heading = 0.0
         self._turn = 0.0
 
+    @property
+    def car(self) -> tuple[np.ndarray, float, float]:
+        """The car's exact state: position (2,), heading [rad] and turn rate [rad/step] (a copy)."""
+        return self._position.copy(), self._heading, self._turn
+
     def set_task(self, task: RacerTask) -> None:
         """Use another reward function from the next step on."""
         self.task = task
@@ -120,10 +137,8 @@ class RacerEnv(gym.Env):
         """Drive one step: 0 straight, 1 left curve, 2 right curve."""
         if not self.action_space.contains(action):
             raise ValueError(f"racer action must be 0, 1 or 2, got {action!r}")
-        command = (0.0, TURN_RATE_RAD, -TURN_RATE_RAD)[int(action)]
-        self._turn = MOMENTUM * self._turn + (1 - MOMENTUM) * command
-        self._heading = wrap_angle(self._heading + self._turn)
-        self._position = (self._position + SPEED * np.array([np.cos(self._heading), np.sin(self._heading)])) % 1.0
+        self._position, heading, turn = drive(self._position, self._heading, self._turn, int(action))
+        self._heading, self._turn = float(heading), float(turn)
         features = features_of(self._position)
         reward = float(self.task.reward(features))
         return encode_state(self._position, self._heading), reward, False, False, {"features": features}

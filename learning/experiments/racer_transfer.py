@@ -4,8 +4,10 @@ Run: `python -m ari_twin.learning.experiments.racer_transfer [--tasks 8 --steps-
 --workers 2 --ray-address ADDRESS --out DIR]`. Every run draws its own task sequence (the same for all agents
 of that run) from the seed; runs and agents are independent jobs, run in parallel local processes
 (one torch thread each) or on a Ray cluster; the same seeds give the same results either way.
-Writes the resolved config, per-episode returns, a summary with mean +- standard error and paired
-t-tests, a plot, and TensorBoard logs. Each finished (agent, run) job is written to `runs/<agent>_run<r>.json`
+References that do not learn (random actions, one fixed action: straight, left or right) run on the same
+tasks and worlds. Writes the resolved config, per-episode returns, a summary with mean +- standard error and
+paired t-tests (between the agents, and of each agent against random, the best fixed action and the best
+action per task), a plot, and TensorBoard logs. Each finished (agent, run) job is written to `runs/<agent>_run<r>.json`
 at once, and a rerun with the same config resumes from them (`--restart` runs every job again), so a run at
 D6.5's budget (37 tasks, 10 runs) can span sessions.
 """
@@ -25,14 +27,15 @@ from ari_twin.base.atomic import atomic_output
 from ari_twin.base.errors import ConfigError
 from ari_twin.base.jsonio import write_json
 from ari_twin.learning.envs.racer import EPISODE_STEPS, RacerEnv, RacerTask
-from ari_twin.learning.evaluation.statistics import holm_correct, paired_comparison
+from ari_twin.learning.evaluation.racer_references import FIXED_ACTIONS, REFERENCES, ReferenceAgent, make_reference
+from ari_twin.learning.evaluation.statistics import holm_correct, normalised_score, paired_comparison
 from ari_twin.learning.evaluation.verdicts import update_verdicts, verdict
 from ari_twin.learning.experiments.entry import experiment_parser, parse_config, start_run
 from ari_twin.learning.experiments.plotting import new_axes, save_figure
 from ari_twin.learning.experiments.runner import run_jobs
 from ari_twin.learning.experiments.tensorboard import log_scalars, run_writer
 from ari_twin.learning.rl.spaces import check_spaces
-from ari_twin.learning.rl.successor import ALGORITHMS, TransferConfig, make_agent
+from ari_twin.learning.rl.successor import ALGORITHMS, TransferAgent, TransferConfig, make_agent
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -41,6 +44,9 @@ class RacerTransferConfig:
 
     agents: tuple[str, ...] = ALGORITHMS
     """Which agents: QL, SF-QL, SFR-QL."""
+    references: tuple[str, ...] = tuple(REFERENCES)
+    """References run on the same tasks and worlds: random, straight, left, right (they ignore the task) and
+    oracle (model-predictive control told the task and the car's state)."""
     tasks: int = 8
     """Tasks in each run's sequence (D6.5: 37)."""
     steps_per_task: int = 8000
@@ -61,6 +67,9 @@ class RacerTransferConfig:
         unknown = [a for a in self.agents if a not in ALGORITHMS]
         if unknown:
             raise ValueError(f"unknown algorithm(s) {unknown}; valid: {', '.join(ALGORITHMS)}")
+        unknown = [r for r in self.references if r not in REFERENCES]
+        if unknown:
+            raise ValueError(f"unknown reference(s) {unknown}; valid: {', '.join(REFERENCES)}")
         if self.tasks < 1 or self.runs < 1 or self.workers < 1:
             raise ValueError(f"tasks, runs and workers must be >= 1, got {self.tasks}, {self.runs}, {self.workers}")
         if self.steps_per_task < EPISODE_STEPS or self.steps_per_task % EPISODE_STEPS:
@@ -85,11 +94,17 @@ def episode_seed(seed: int, run: int, episode: int) -> int:
 
 
 def run_agent(config: RacerTransferConfig, algorithm: str, run: int, out: Path | None = None) -> list[float]:
-    """Episode returns (tasks * episodes per task,) of one agent in one run; logged to TensorBoard under out."""
+    """Episode returns (tasks * episodes per task,) of one agent or reference in one run; logged to TensorBoard
+    under out."""
     torch.set_num_threads(1)
     writer = run_writer(out, f"{algorithm}_run{run}") if out is not None else None
     env = RacerEnv()
-    agent = make_agent(algorithm, 120, 3, 3, config.agent, seed=config.seed * 1000 + run)
+    seed = config.seed * 1000 + run
+    agent: TransferAgent | ReferenceAgent = (
+        make_reference(algorithm, env, seed)
+        if algorithm in REFERENCES
+        else make_agent(algorithm, 120, 3, 3, config.agent, seed)
+    )
     returns = []
     episode, start = 0, time.perf_counter()
     for task in task_sequence(config, run):
@@ -124,8 +139,7 @@ def _job(args: tuple[RacerTransferConfig, str, int, Path]) -> tuple[str, int, li
 
 def summarise(config: RacerTransferConfig, returns: dict[str, np.ndarray]) -> dict:
     """Mean +- standard error over runs of the average return per episode, per task and overall; paired
-    t-tests between agents over runs, Holm-corrected."""
-
+    t-tests between the learning agents over runs, Holm-corrected; and each agent against the references."""
     episodes = config.steps_per_task // EPISODE_STEPS
     summary: dict = {"agents": {}, "tests": {}}
     for name, r in returns.items():  # r: (runs, tasks * episodes)
@@ -136,22 +150,64 @@ def summarise(config: RacerTransferConfig, returns: dict[str, np.ndarray]) -> di
             "standard_error": float(per_run.std(ddof=1) / np.sqrt(len(per_run))) if len(per_run) > 1 else 0.0,
             "per_task_mean": per_task.mean(axis=0).round(2).tolist(),
         }
-    names = list(returns)
-    pairs = [(a, b) for i, a in enumerate(names) for b in names[i + 1 :] if len(returns[a]) > 1]
+    learners = [name for name in returns if name not in REFERENCES]
+    pairs = [(a, b) for i, a in enumerate(learners) for b in learners[i + 1 :] if len(returns[a]) > 1]
     for a, b in pairs:  # the agents of a run share its tasks and episode worlds: paired by run
         summary["tests"][f"{a} vs {b}"] = paired_comparison(returns[a].mean(axis=1), returns[b].mean(axis=1))
     holm_correct(summary["tests"])
+    references = reference_returns(config, returns)
+    if references:
+        summary["references"] = {name: float(r.mean()) for name, r in references.items()}
+        summary["references"]["best_fixed_action"] = best_fixed_action(returns)
+        tests = {
+            f"{a} vs {ref}": paired_comparison(returns[a].mean(axis=1), r)
+            for a in learners
+            for ref, r in references.items()
+            if len(returns[a]) > 1
+        }
+        holm_correct(tests)
+        summary["tests_against_references"] = tests
+    if "random" in returns and "oracle" in returns:  # (R - R_random) / (R_oracle - R_random) over all episodes
+        low, high = float(returns["random"].mean()), float(returns["oracle"].mean())
+        for entry in summary["agents"].values():
+            entry["normalised_score"] = float(normalised_score(entry["mean_return"], low, high))
     return summary
 
 
+def best_fixed_action(returns: dict[str, np.ndarray]) -> str | None:
+    """The fixed-action reference of highest mean return over all tasks and runs (None if none ran)."""
+    fixed = [name for name in returns if name in FIXED_ACTIONS]
+    return max(fixed, key=lambda name: float(returns[name].mean())) if fixed else None
+
+
+def reference_returns(config: RacerTransferConfig, returns: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
+    """Per-run mean returns (runs,) of the references that ran: random, the best fixed action over all tasks,
+    the best fixed action chosen per task of each run, and the oracle. Both choices are made on the scored
+    episodes themselves (optimistic for the references); a fixed action ignores the task, so nothing else
+    could choose it."""
+    episodes = config.steps_per_task // EPISODE_STEPS
+    references: dict[str, np.ndarray] = {n: returns[n].mean(axis=1) for n in ("random", "oracle") if n in returns}
+    best = best_fixed_action(returns)
+    if best is not None:
+        references["best fixed action"] = returns[best].mean(axis=1)
+        fixed = [name for name in returns if name in FIXED_ACTIONS]
+        per_task = np.stack([returns[name].reshape(-1, config.tasks, episodes).mean(axis=2) for name in fixed])
+        references["best action per task"] = per_task.max(axis=0).mean(axis=1)  # (actions, runs, tasks) -> (runs,)
+    return references
+
+
 def plot(config: RacerTransferConfig, returns: dict[str, np.ndarray], path: Path) -> None:
-    """Average return per episode over environment steps, mean +- standard error over runs."""
+    """Average return per episode over environment steps, mean +- standard error over runs; random, the best
+    fixed action and the oracle dashed."""
     fig, ax = new_axes(9, 4)
-    for name, r in returns.items():
+    shown = [n for n in returns if n not in REFERENCES or n in ("random", "oracle", best_fixed_action(returns))]
+    for name in shown:
+        r = returns[name]
         steps = (np.arange(r.shape[1]) + 1) * EPISODE_STEPS
         mean = r.mean(axis=0)
         error = r.std(axis=0, ddof=1) / np.sqrt(len(r)) if len(r) > 1 else np.zeros_like(mean)
-        ax.plot(steps, mean, label=name)
+        style = {"ls": "--", "lw": 0.8} if name in REFERENCES else {}
+        ax.plot(steps, mean, label=name, **style)
         ax.fill_between(steps, mean - error, mean + error, alpha=0.25)
     for k in range(1, config.tasks):
         ax.axvline(k * config.steps_per_task, color="grey", lw=0.5, ls=":")
@@ -176,7 +232,7 @@ def ordering_verdicts(returns: dict[str, np.ndarray]) -> list[dict]:
     return [verdict(test, claim) for claim, test in tests.items()]
 
 
-JOB_INDEPENDENT_FIELDS = ("agents", "runs", "workers", "ray_address")
+JOB_INDEPENDENT_FIELDS = ("agents", "references", "runs", "workers", "ray_address")
 """Config fields a finished job's returns do not depend on: a resumed run may change them."""
 
 
@@ -205,16 +261,17 @@ def run_experiment(config: RacerTransferConfig, out: Path, restart: bool = False
     if not restart:
         check_resumable(config, out)
     command = start_run(out, config)
-    results: dict[str, dict[int, list[float]]] = {name: {} for name in config.agents}
+    names = (*config.agents, *config.references)
+    results: dict[str, dict[int, list[float]]] = {name: {} for name in names}
     jobs = []
     for run in range(config.runs):
-        for name in config.agents:
+        for name in names:
             path = _run_path(out, name, run)
             if path.is_file() and not restart:
                 results[name][run] = json.loads(path.read_text())
             else:
                 jobs.append((config, name, run, out))
-    print(f"{config.runs * len(config.agents) - len(jobs)} racer jobs already done; running {len(jobs)}")
+    print(f"{config.runs * len(names) - len(jobs)} racer jobs already done; running {len(jobs)}")
     for name, run, returns in tqdm(
         run_jobs(_job, jobs, config.workers, config.ray_address), total=len(jobs), desc="racer jobs", unit="job"
     ):
@@ -257,7 +314,7 @@ def main() -> None:
         summary = analyse(config, args.out, args.verdicts)
     for name, s in summary["agents"].items():
         print(f"{name:7s} mean return per episode {s['mean_return']:.1f} ± {s['standard_error']:.1f}")
-    for pair, test in summary["tests"].items():
+    for pair, test in {**summary["tests"], **summary.get("tests_against_references", {})}.items():
         print(
             f"{pair}: difference {test['mean_difference']:+.1f}, paired t = {test['t']:.2f}, p = {test['p']:.3g}, "
             f"Holm {test['p_holm']:.3g}"

@@ -83,3 +83,20 @@ def test_episode_seeds_are_distinct_across_runs_and_episodes():
     seeds = {episode_seed(0, run, episode) for run in range(10) for episode in range(37 * 40)}
     assert len(seeds) == 10 * 37 * 40  # D6.5's 37 tasks of 40 episodes, 10 runs
     assert episode_seed(0, 1, 2) == episode_seed(0, 1, 2) != episode_seed(1, 1, 2)
+
+
+def test_the_vectorised_car_model_drives_as_the_env_does():
+    from ari_twin.learning.envs.racer import drive, features_of
+
+    actions = np.random.default_rng(1).integers(3, size=(4, 60))
+    envs = [RacerEnv() for _ in range(4)]
+    for k, env in enumerate(envs):
+        env.reset(seed=k)
+    position = np.stack([env.car[0] for env in envs])
+    heading, turn = np.array([env.car[1] for env in envs]), np.array([env.car[2] for env in envs])
+    for t in range(actions.shape[1]):
+        position, heading, turn = drive(position, heading, turn, actions[:, t])
+        features = [env.step(int(a))[4]["features"] for env, a in zip(envs, actions[:, t])]
+    np.testing.assert_allclose(position, [env.car[0] for env in envs], atol=1e-9)
+    np.testing.assert_allclose(features_of(position), features, atol=1e-9)  # (4, 3) at once
+    assert env.car[0] is not env._position  # a copy: the car cannot be moved from outside

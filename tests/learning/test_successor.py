@@ -33,11 +33,12 @@ def test_bin_encoding_interpolates_linearly_between_centres():
 def test_sfr_q_is_the_reward_weighted_sum_of_xi():
     agent = SFRQLAgent(120, 3, 3, TransferConfig(), seed=0)
     agent.start_task(TASK)
-    states = torch.rand(4, 120)
+    states = torch.rand(4, 120, generator=torch.Generator().manual_seed(0))
     xi = agent.networks[0](states)  # (B, A, 3 * 11)
     centres = np.linspace(0, 1, 11)
     r = TASK.component_rewards(np.repeat(centres[:, None], 3, axis=1)).T.reshape(-1)
-    np.testing.assert_allclose(agent.q_values(states, agent.networks[0]).detach(), (xi.detach().numpy() @ r), rtol=1e-5)
+    q = agent.q_values(states, agent.networks[0]).detach()
+    np.testing.assert_allclose(q, xi.detach().numpy() @ r, rtol=1e-5, atol=1e-6)  # float32 sums near 0
 
 
 def test_sf_weights_are_the_least_squares_fit():
@@ -92,6 +93,25 @@ def test_bad_configurations_fail_before_training():
         RacerTransferConfig(steps_per_task=250).validate()
 
 
+def test_best_fixed_action_and_best_action_per_task_from_known_returns():
+    from ari_twin.learning.experiments.racer_transfer import best_fixed_action, reference_returns
+
+    config = RacerTransferConfig(tasks=2, steps_per_task=400, runs=2)  # 2 episodes per task
+    returns = {  # (runs, tasks * episodes): straight is best on task 0, left on task 1
+        "straight": np.array([[10.0, 10.0, 0.0, 0.0], [8.0, 8.0, 2.0, 2.0]]),
+        "left": np.array([[4.0, 4.0, 6.0, 6.0], [0.0, 0.0, 4.0, 4.0]]),
+        "random": np.array([[1.0, 1.0, 1.0, 1.0], [3.0, 3.0, 3.0, 3.0]]),
+        "QL": np.zeros((2, 4)),
+    }
+    assert best_fixed_action(returns) == "straight"  # mean 5 against left's 3.5
+    references = reference_returns(config, returns)
+    np.testing.assert_allclose(references["random"], [1.0, 3.0])
+    np.testing.assert_allclose(references["best fixed action"], [5.0, 5.0])
+    np.testing.assert_allclose(references["best action per task"], [8.0, 6.0])  # (10 + 6) / 2, (8 + 4) / 2
+    assert list(references) == ["random", "best fixed action", "best action per task"]  # no oracle ran
+    assert best_fixed_action({"QL": np.zeros((2, 4))}) is None
+
+
 def test_task_sequences_depend_on_seed_and_run_only():
     config = RacerTransferConfig(tasks=3)
     assert task_sequence(config, 1) == task_sequence(config, 1)
@@ -116,14 +136,20 @@ def test_experiment_smoke_in_a_subprocess(tmp_path):
     ]
     subprocess.run(command, check=True, capture_output=True, timeout=300)
     summary = json.loads((tmp_path / "racer" / "summary.json").read_text())
-    assert set(summary["agents"]) == {"QL", "SF-QL", "SFR-QL"}
+    assert set(summary["agents"]) == {"QL", "SF-QL", "SFR-QL", "random", "straight", "left", "right", "oracle"}
+    references = ("random", "oracle", "best fixed action", "best action per task")
+    assert set(summary["tests_against_references"]) == {
+        f"{a} vs {r}" for a in ("QL", "SF-QL", "SFR-QL") for r in references
+    }
+    assert summary["agents"]["random"]["normalised_score"] == pytest.approx(0.0, abs=1e-12)
+    assert summary["agents"]["oracle"]["normalised_score"] == pytest.approx(1.0)
     assert (tmp_path / "racer" / "returns.png").stat().st_size > 0
     verdicts = json.loads((tmp_path / "verdicts.json").read_text())  # beside --out, never in the repository
     assert [v["claim"] for v in verdicts] == ["racer: SFR-QL > QL", "racer: QL > SF-QL", "racer: SFR-QL > SF-QL"]
     config = json.loads((tmp_path / "racer" / "config.json").read_text())
     assert config["tasks"] == 2
     events = (tmp_path / "racer" / "tensorboard").glob("*_run*/events.out.tfevents.*")
-    assert len(list(events)) == 6  # 3 agents x 2 runs
+    assert len(list(events)) == 16  # (3 agents + 5 references) x 2 runs
 
 
 def test_results_do_not_depend_on_where_jobs_run(tmp_path):
