@@ -138,16 +138,20 @@ def _job(args: tuple[RacerTransferConfig, str, int, Path]) -> tuple[str, int, li
 
 
 def summarise(config: RacerTransferConfig, returns: dict[str, np.ndarray]) -> dict:
-    """Mean +- standard error over runs of the average return per episode, per task and overall; paired
-    t-tests between the learning agents over runs, Holm-corrected; and each agent against the references."""
+    """Mean +- standard error over runs of the average return per episode, per task and overall, and of the
+    transfer measures (transfer_measures); paired t-tests between the learning agents over runs (one
+    Holm-corrected family per measure); and each agent against the references."""
     episodes = config.steps_per_task // EPISODE_STEPS
-    summary: dict = {"agents": {}, "tests": {}}
+    summary: dict = {"agents": {}, "tests": {}, "transfer_tests": {}}
+    measures = {name: transfer_measures(r.reshape(len(r), config.tasks, episodes)) for name, r in returns.items()}
     for name, r in returns.items():  # r: (runs, tasks * episodes)
-        per_run = r.mean(axis=1)
         per_task = r.reshape(len(r), config.tasks, episodes).mean(axis=2)
+        mean = mean_and_error(measures[name]["mean_return"])
         summary["agents"][name] = {
-            "mean_return": float(per_run.mean()),
-            "standard_error": float(per_run.std(ddof=1) / np.sqrt(len(per_run))) if len(per_run) > 1 else 0.0,
+            "mean_return": mean["mean"],
+            "standard_error": mean["standard_error"],
+            "jumpstart": mean_and_error(measures[name]["jumpstart"]),
+            "final_return": mean_and_error(measures[name]["final_return"]),
             "per_task_mean": per_task.mean(axis=0).round(2).tolist(),
         }
     learners = [name for name in returns if name not in REFERENCES]
@@ -155,6 +159,10 @@ def summarise(config: RacerTransferConfig, returns: dict[str, np.ndarray]) -> di
     for a, b in pairs:  # the agents of a run share its tasks and episode worlds: paired by run
         summary["tests"][f"{a} vs {b}"] = paired_comparison(returns[a].mean(axis=1), returns[b].mean(axis=1))
     holm_correct(summary["tests"])
+    for key in ("jumpstart", "final_return"):
+        tests = {f"{a} vs {b}": paired_comparison(measures[a][key], measures[b][key]) for a, b in pairs}
+        holm_correct(tests)
+        summary["transfer_tests"][key] = tests
     references = reference_returns(config, returns)
     if references:
         summary["references"] = {name: float(r.mean()) for name, r in references.items()}
@@ -172,6 +180,28 @@ def summarise(config: RacerTransferConfig, returns: dict[str, np.ndarray]) -> di
         for entry in summary["agents"].values():
             entry["normalised_score"] = float(normalised_score(entry["mean_return"], low, high))
     return summary
+
+
+FINAL_EPISODES = 10
+"""Episodes at the end of each task whose mean is the final return (a quarter of D6.5's 40)."""
+
+
+def transfer_measures(returns: np.ndarray) -> dict[str, np.ndarray]:
+    """Per-run measures (runs,) from episode returns (runs, tasks, episodes): the mean return ("mean_return"),
+    the first episode of every task after the first ("jumpstart": what transfer brings before any learning)
+    and the last FINAL_EPISODES of every task ("final_return"), after Taylor and Stone (2009, JMLR 10:1633)."""
+    jumpstart = returns[:, 1:, 0] if returns.shape[1] > 1 else returns[:, :, 0]
+    return {
+        "mean_return": returns.mean(axis=(1, 2)),
+        "jumpstart": jumpstart.mean(axis=1),
+        "final_return": returns[:, :, -FINAL_EPISODES:].mean(axis=(1, 2)),
+    }
+
+
+def mean_and_error(values: np.ndarray) -> dict[str, float]:
+    """{"mean", "standard_error"} over runs (values (runs,)); the error is 0 for one run."""
+    error = float(values.std(ddof=1) / np.sqrt(len(values))) if len(values) > 1 else 0.0
+    return {"mean": float(values.mean()), "standard_error": error}
 
 
 def best_fixed_action(returns: dict[str, np.ndarray]) -> str | None:
@@ -197,24 +227,34 @@ def reference_returns(config: RacerTransferConfig, returns: dict[str, np.ndarray
 
 
 def plot(config: RacerTransferConfig, returns: dict[str, np.ndarray], path: Path) -> None:
-    """Average return per episode over environment steps, mean +- standard error over runs; random, the best
-    fixed action and the oracle dashed."""
-    fig, ax = new_axes(9, 4)
+    """Left: return per episode over environment steps; right: over the episodes of a task, averaged over the
+    tasks after the first (the transfer's jumpstart at episode 1); mean +- standard error over runs; random,
+    the best fixed action and the oracle dashed."""
+    fig, (over_steps, within_task) = new_axes(13, 4, columns=2)
+    episodes = config.steps_per_task // EPISODE_STEPS
     shown = [n for n in returns if n not in REFERENCES or n in ("random", "oracle", best_fixed_action(returns))]
     for name in shown:
         r = returns[name]
-        steps = (np.arange(r.shape[1]) + 1) * EPISODE_STEPS
-        mean = r.mean(axis=0)
-        error = r.std(axis=0, ddof=1) / np.sqrt(len(r)) if len(r) > 1 else np.zeros_like(mean)
         style = {"ls": "--", "lw": 0.8} if name in REFERENCES else {}
-        ax.plot(steps, mean, label=name, **style)
-        ax.fill_between(steps, mean - error, mean + error, alpha=0.25)
+        per_task = r.reshape(len(r), config.tasks, episodes)
+        curves = (
+            (over_steps, (np.arange(r.shape[1]) + 1) * EPISODE_STEPS, r),
+            (within_task, np.arange(1, episodes + 1), per_task[:, 1:].mean(axis=1) if config.tasks > 1 else r),
+        )
+        for ax, x, y in curves:
+            mean = y.mean(axis=0)
+            error = y.std(axis=0, ddof=1) / np.sqrt(len(y)) if len(y) > 1 else np.zeros_like(mean)
+            ax.plot(x, mean, label=name, **style)
+            ax.fill_between(x, mean - error, mean + error, alpha=0.25)
     for k in range(1, config.tasks):
-        ax.axvline(k * config.steps_per_task, color="grey", lw=0.5, ls=":")
-    ax.set_xlabel("environment steps (dotted: a new task)")
-    ax.set_ylabel("return per episode")
-    ax.set_title(f"Racer: {config.tasks} sequential tasks, {config.runs} runs (mean ± s.e.)")
-    ax.legend()
+        over_steps.axvline(k * config.steps_per_task, color="grey", lw=0.5, ls=":")
+    over_steps.set_xlabel("environment steps (dotted: a new task)")
+    over_steps.set_ylabel("return per episode")
+    over_steps.set_title(f"Racer: {config.tasks} sequential tasks, {config.runs} runs (mean ± s.e.)")
+    within_task.set_xlabel("episode of a task (tasks 2 on, averaged)")
+    within_task.set_ylabel("return per episode")
+    within_task.set_title("Within a task: jumpstart and learning")
+    within_task.legend(fontsize=8)
     save_figure(fig, path)
 
 
@@ -313,7 +353,10 @@ def main() -> None:
         run_experiment(config, args.out, args.restart)
         summary = analyse(config, args.out, args.verdicts)
     for name, s in summary["agents"].items():
-        print(f"{name:7s} mean return per episode {s['mean_return']:.1f} ± {s['standard_error']:.1f}")
+        print(
+            f"{name:8s} mean return per episode {s['mean_return']:.1f} ± {s['standard_error']:.1f}, jumpstart "
+            f"{s['jumpstart']['mean']:.1f}, final {s['final_return']['mean']:.1f}"
+        )
     for pair, test in {**summary["tests"], **summary.get("tests_against_references", {})}.items():
         print(
             f"{pair}: difference {test['mean_difference']:+.1f}, paired t = {test['t']:.2f}, p = {test['p']:.3g}, "

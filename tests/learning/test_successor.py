@@ -93,6 +93,19 @@ def test_bad_configurations_fail_before_training():
         RacerTransferConfig(steps_per_task=250).validate()
 
 
+def test_transfer_measures_from_known_returns():
+    from ari_twin.learning.experiments.racer_transfer import FINAL_EPISODES, transfer_measures
+
+    episodes = FINAL_EPISODES + 2  # (runs 2, tasks 3, episodes 12): episode e of task k returns 100 k + e
+    returns = (
+        100.0 * np.arange(3)[None, :, None] + np.arange(episodes)[None, None, :] + np.array([0.0, 1.0])[:, None, None]
+    )
+    measures = transfer_measures(returns)
+    np.testing.assert_allclose(measures["jumpstart"], [150.0, 151.0])  # first episodes of tasks 2 and 3: 100, 200
+    np.testing.assert_allclose(measures["final_return"], [100.0 + 6.5, 101.0 + 6.5])  # episodes 2..11: mean 6.5
+    np.testing.assert_allclose(measures["mean_return"], [105.5, 106.5])
+
+
 def test_best_fixed_action_and_best_action_per_task_from_known_returns():
     from ari_twin.learning.experiments.racer_transfer import best_fixed_action, reference_returns
 
@@ -143,6 +156,8 @@ def test_experiment_smoke_in_a_subprocess(tmp_path):
     }
     assert summary["agents"]["random"]["normalised_score"] == pytest.approx(0.0, abs=1e-12)
     assert summary["agents"]["oracle"]["normalised_score"] == pytest.approx(1.0)
+    assert set(summary["transfer_tests"]) == {"jumpstart", "final_return"}
+    assert set(summary["transfer_tests"]["jumpstart"]) == {"QL vs SF-QL", "QL vs SFR-QL", "SF-QL vs SFR-QL"}
     assert (tmp_path / "racer" / "returns.png").stat().st_size > 0
     verdicts = json.loads((tmp_path / "verdicts.json").read_text())  # beside --out, never in the repository
     assert [v["claim"] for v in verdicts] == ["racer: SFR-QL > QL", "racer: QL > SF-QL", "racer: SFR-QL > SF-QL"]
