@@ -30,6 +30,7 @@ from ari_twin.learning.envs.racer import EPISODE_STEPS, RacerEnv, RacerTask
 from ari_twin.learning.evaluation.racer_references import FIXED_ACTIONS, REFERENCES, ReferenceAgent, make_reference
 from ari_twin.learning.evaluation.statistics import holm_correct, normalised_score, paired_comparison
 from ari_twin.learning.evaluation.verdicts import update_verdicts, verdict
+from ari_twin.learning.experiments.configs import from_dict
 from ari_twin.learning.experiments.entry import experiment_parser, parse_config, start_run
 from ari_twin.learning.experiments.plotting import new_axes, save_figure
 from ari_twin.learning.experiments.runner import run_jobs
@@ -282,12 +283,14 @@ def _run_path(out: Path, algorithm: str, run: int) -> Path:
 
 def check_resumable(config: RacerTransferConfig, out: Path) -> None:
     """ConfigError if `out` holds finished jobs made with a config that differs in a field their returns
-    depend on (tasks, steps per task, seed, the agents' hyperparameters)."""
+    depend on (tasks, steps per task, seed, the agents' hyperparameters); fields added since keep their
+    defaults in the saved config."""
     saved_path = out / "config.json"
     if not saved_path.is_file() or not any((out / "runs").glob("*_run*.json")):
         return
-    saved, current = json.loads(saved_path.read_text()), json.loads(json.dumps(asdict(config)))
-    changed = [k for k in current if k not in JOB_INDEPENDENT_FIELDS and saved.get(k) != current[k]]
+    saved = asdict(from_dict(RacerTransferConfig, json.loads(saved_path.read_text()), str(saved_path)))
+    current = asdict(config)
+    changed = [k for k in current if k not in JOB_INDEPENDENT_FIELDS and saved[k] != current[k]]
     if changed:
         raise ConfigError(
             f"{out}: its finished jobs were made with other {', '.join(changed)}; use another --out or --restart"

@@ -73,6 +73,9 @@ class TransferConfig:
     """U, SFR-QL's bins per feature dimension (>= 2)."""
     least_squares_samples: int = 2000
     """Feature samples drawn to fit SF-QL's reward weights by least squares."""
+    gpi: bool = True
+    """SF-QL and SFR-QL act by GPI over every task's network (D6.5); False: with the current task's only (an
+    ablation: the earlier networks still start the new one)."""
 
     def validate(self) -> None:
         """Raise ValueError on sizes or rates out of range."""
@@ -138,8 +141,10 @@ class TransferAgent:
 
     # --- acting and learning -------------------------------------------------------------
     def greedy_q(self, states: torch.Tensor) -> torch.Tensor:
-        """The Q used to act (B, A): GPI over every task's network for SF and SFR, the current one for QL."""
-        return torch.stack([self.q_values(states, n) for n in self.networks]).amax(dim=0)
+        """The Q used to act (B, A): GPI over every task's network for SF and SFR (unless config.gpi is off), the
+        current one for QL."""
+        networks = self.networks if self.config.gpi else self.networks[-1:]
+        return torch.stack([self.q_values(states, n) for n in networks]).amax(dim=0)
 
     def act(self, state: np.ndarray) -> int:
         """Epsilon-greedy action."""

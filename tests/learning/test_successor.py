@@ -56,9 +56,12 @@ def test_gpi_takes_the_best_policy_per_action():
     with torch.no_grad():
         for p in agent.networks[1].parameters():
             p.add_(0.5)
-    states = torch.rand(5, 120)
+    states = torch.rand(5, 120, generator=torch.Generator().manual_seed(0))
     expected = torch.maximum(agent.q_values(states, agent.networks[0]), agent.q_values(states, agent.networks[1]))
     torch.testing.assert_close(agent.greedy_q(states), expected)
+    agent.config = dataclasses.replace(agent.config, gpi=False)  # the ablation acts with the current network
+    torch.testing.assert_close(agent.greedy_q(states), agent.q_values(states, agent.networks[1]))
+    assert len(agent.networks) == 2  # the earlier network is kept all the same
 
 
 def test_per_action_mlp_matches_separate_networks():
@@ -199,6 +202,12 @@ def test_a_rerun_resumes_from_the_finished_jobs_and_refuses_another_config(tmp_p
         run_experiment(dataclasses.replace(base, tasks=2), out)
     run_experiment(base, out, restart=True)
     assert json.loads((out / "runs" / "QL_run1.json").read_text()) == done
+    saved = json.loads((out / "config.json").read_text())
+    del saved["agent"]["gpi"], saved["references"]  # a folder made before these fields existed: their defaults
+    (out / "config.json").write_text(json.dumps(saved))
+    run_experiment(base, out)
+    with pytest.raises(ConfigError, match="other agent"):
+        run_experiment(dataclasses.replace(base, agent=TransferConfig(gpi=False)), out)
 
 
 def test_configs_round_trip_through_json_and_reject_unknown_fields(tmp_path):
