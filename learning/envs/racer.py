@@ -65,12 +65,15 @@ class RacerTask:
         return {"centres": [list(c) for c in self.centres], "widths": [list(w) for w in self.widths]}
 
 
+_COMMANDS = np.array([0.0, TURN_RATE_RAD, -TURN_RATE_RAD])  # turn rate [rad/step] commanded by each action
+
+
 def drive(
     position: np.ndarray, heading: np.ndarray | float, turn: np.ndarray | float, action: np.ndarray | int
 ) -> tuple[np.ndarray, np.ndarray | float, np.ndarray | float]:
     """One step of the car: positions (..., 2), headings [rad] (...), turn rates [rad/step] (...) and actions
     (...; 0 straight, 1 left curve, 2 right curve) to the next (position, heading, turn rate)."""
-    command = np.array([0.0, TURN_RATE_RAD, -TURN_RATE_RAD])[action]
+    command = _COMMANDS[action]
     turn = MOMENTUM * turn + (1 - MOMENTUM) * command
     heading = wrap_angle(heading + turn)
     position = (position + SPEED * np.stack([np.cos(heading), np.sin(heading)], axis=-1)) % 1.0

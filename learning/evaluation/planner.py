@@ -30,7 +30,7 @@ from __future__ import annotations
 import copy
 import math
 from collections.abc import Sequence
-from typing import Literal
+from typing import Literal, get_args
 
 import numpy as np
 
@@ -47,7 +47,7 @@ DEFAULT_REPLAN_EVERY = 5  # steps (1 s) a chosen correction is held
 PREDICTION_DISTANCE_M = 10.0  # how far ahead a person's predicted goal lies (constant-velocity foresight)
 ROOM_CLEARANCE_M = 0.6  # predicted goals are kept this far from the walls (the crowd's free_point clearance)
 Foresight = Literal["clairvoyant", "current-goals", "constant-velocity"]
-FORESIGHTS: tuple[Foresight, ...] = ("clairvoyant", "current-goals", "constant-velocity")
+FORESIGHTS: tuple[Foresight, ...] = get_args(Foresight)
 
 
 def check_foresight(foresight: str, samples: int) -> None:

@@ -4,10 +4,11 @@ Run: `python -m ari_twin.learning.experiments.racer_transfer [--tasks 8 --steps-
 --workers 2 --ray-address ADDRESS --out DIR]`. Every run draws its own task sequence (the same for all agents
 of that run) from the seed; runs and agents are independent jobs, run in parallel local processes
 (one torch thread each) or on a Ray cluster; the same seeds give the same results either way.
-References that do not learn (random actions, one fixed action: straight, left or right) run on the same
-tasks and worlds. Writes the resolved config, per-episode returns, a summary with mean +- standard error and
-paired t-tests (between the agents, and of each agent against random, the best fixed action and the best
-action per task), a plot, and TensorBoard logs. Each finished (agent, run) job is written to `runs/<agent>_run<r>.json`
+References run on the same tasks and worlds (`learning.evaluation.racer_references`): random actions, one
+fixed action (straight, left or right), and an oracle told the task. Writes the resolved config, per-episode
+returns, a summary with mean +- standard error, the transfer measures, normalised scores and paired t-tests
+(between the agents, and of each agent against random, the oracle, the best fixed action and the best action
+per task), a plot, and TensorBoard logs. Each finished (agent, run) job is written to `runs/<agent>_run<r>.json`
 at once, and a rerun with the same config resumes from them (`--restart` runs every job again), so a run at
 D6.5's budget (37 tasks, 10 runs) can span sessions.
 """
