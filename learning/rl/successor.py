@@ -67,12 +67,18 @@ class TransferConfig:
     """Replay capacity, transitions (emptied at each new task)."""
     warmup_steps: int = 100
     """Transitions stored before the first update."""
+    updates_per_step: int = 1
+    """Gradient steps, each on a fresh replay batch, after each environment step (D6.5 does not say; ours: 1)."""
     target_update_steps: int = 200
     """Steps between copies of the network into its target."""
     bins: int = 11
     """U, SFR-QL's bins per feature dimension (>= 2)."""
     least_squares_samples: int = 2000
     """Feature samples drawn to fit SF-QL's reward weights by least squares."""
+    new_network: Literal["copy", "fresh"] = "copy"
+    """How SF-QL's and SFR-QL's network for a new task starts: a copy of the last task's ("copy", ours) or with
+    new initial weights ("fresh", D6.5 § 5.1.2: "the initial policy for this task will be random"); GPI over the
+    earlier tasks' networks gives the jumpstart either way. QL always starts fresh."""
     gpi: bool = True
     """SF-QL and SFR-QL act by GPI over every task's network (D6.5); False: with the current task's only (an
     ablation: the earlier networks still start the new one)."""
@@ -81,6 +87,10 @@ class TransferConfig:
         """Raise ValueError on sizes or rates out of range."""
         if min(self.hidden, default=1) < 1 or self.batch_size < 1 or self.buffer_size < self.batch_size:
             raise ValueError(f"invalid sizes: hidden {self.hidden}, batch {self.batch_size}, buffer {self.buffer_size}")
+        if self.new_network not in ("copy", "fresh"):
+            raise ValueError(f"new_network must be 'copy' or 'fresh', got {self.new_network!r}")
+        if self.updates_per_step < 1:
+            raise ValueError(f"updates_per_step must be >= 1, got {self.updates_per_step}")
         if self.bins < 2:
             raise ValueError(f"SFR-QL needs at least 2 bins, got {self.bins}")
         if not 0 <= self.discount < 1 or not 0 <= self.epsilon <= 1 or self.learning_rate <= 0:
@@ -95,7 +105,7 @@ def bin_encoding(features: np.ndarray, bins: int) -> np.ndarray:
 
 
 class TransferAgent:
-    """Common loop: epsilon-greedy on the agent's Q, one replay update per step, target network."""
+    """Common loop: epsilon-greedy on the agent's Q, replay updates after each step, target network."""
 
     transfers = True  # keep earlier tasks' networks for GPI
 
@@ -127,6 +137,13 @@ class TransferAgent:
         self._set_reward(task)
 
     def _new_network(self) -> nn.Module:
+        """The new task's network: a copy of the last task's (SF-QL and SFR-QL with new_network "copy") or fresh."""
+        if self.transfers and self.networks and self.config.new_network == "copy":
+            return copy.deepcopy(self.networks[-1])
+        return self._fresh_network()
+
+    def _fresh_network(self) -> nn.Module:
+        """A network with new initial weights drawn from self.torch_rng."""
         raise NotImplementedError
 
     def _set_reward(self, task: RewardModel) -> None:
@@ -156,17 +173,21 @@ class TransferAgent:
     def observe(
         self, state: np.ndarray, action: int, reward: float, next_state: np.ndarray, features: np.ndarray
     ) -> float | None:
-        """Store a transition and take one gradient step (after the warm-up); that step's loss, or None."""
+        """Store a transition and take config.updates_per_step gradient steps (after the warm-up); their mean loss,
+        or None."""
         self.buffer.add(s=state, a=action, phi=features, r=reward, s2=next_state)
         self.steps += 1
         loss_value = None
         if self.buffer.size >= self.config.warmup_steps:
-            batch = {k: torch.as_tensor(v) for k, v in self.buffer.sample(self.config.batch_size, self.rng).items()}
-            loss = self._loss(batch)
-            self.optimizer.zero_grad()
-            loss.backward()
-            self.optimizer.step()
-            loss_value = loss.item()
+            losses = []
+            for _ in range(self.config.updates_per_step):
+                sample = self.buffer.sample(self.config.batch_size, self.rng)
+                loss = self._loss({k: torch.as_tensor(v) for k, v in sample.items()})
+                self.optimizer.zero_grad()
+                loss.backward()
+                self.optimizer.step()
+                losses.append(loss.item())
+            loss_value = float(np.mean(losses))
         if self.steps % self.config.target_update_steps == 0:
             self.target.load_state_dict(self.networks[-1].state_dict())
         return loss_value
@@ -220,7 +241,7 @@ class QLAgent(TransferAgent):
 
     transfers = False
 
-    def _new_network(self) -> nn.Module:
+    def _fresh_network(self) -> nn.Module:
         return built_with(self.torch_rng, lambda: mlp(self.state_size, self.config.hidden, self.actions))
 
     def _set_reward(self, task: RewardModel) -> None:
@@ -239,9 +260,7 @@ class QLAgent(TransferAgent):
 class SFQLAgent(TransferAgent):
     """Successor features psi(s, a) per action; Q = psi . w, w fitted by least squares to the reward."""
 
-    def _new_network(self) -> nn.Module:
-        if self.networks:
-            return copy.deepcopy(self.networks[-1])
+    def _fresh_network(self) -> nn.Module:
         return PerActionMLP(self.state_size, self.config.hidden, self.features, self.actions, self.torch_rng)
 
     def _set_reward(self, task: RewardModel) -> None:
@@ -264,9 +283,7 @@ class SFQLAgent(TransferAgent):
 class SFRQLAgent(TransferAgent):
     """Successor feature representations xi(s, a) with U bins per feature; Q = xi . r (eq. 5.14)."""
 
-    def _new_network(self) -> nn.Module:
-        if self.networks:
-            return copy.deepcopy(self.networks[-1])
+    def _fresh_network(self) -> nn.Module:
         return PerActionMLP(
             self.state_size, self.config.hidden, self.features * self.config.bins, self.actions, self.torch_rng
         )

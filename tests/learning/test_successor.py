@@ -92,6 +92,8 @@ def test_bad_configurations_fail_before_training():
         RacerTransferConfig(agents=("SAC",)).validate()
     with pytest.raises(ValueError, match="bins"):
         TransferConfig(bins=1).validate()
+    with pytest.raises(ValueError, match="updates_per_step"):
+        TransferConfig(updates_per_step=0).validate()
     with pytest.raises(ValueError, match="multiple of 200"):
         RacerTransferConfig(steps_per_task=250).validate()
 
@@ -271,3 +273,34 @@ def test_a_new_task_samples_only_its_own_transitions():
         agent.observe(np.ones(120, np.float32), 1, 1.0, np.ones(120, np.float32), np.ones(3))
     batch = agent.buffer.sample(1000, np.random.default_rng(1))
     assert np.all(batch["r"] == 1.0) and np.all(batch["a"] == 1)
+
+
+@pytest.mark.parametrize("updates", [1, 3])
+def test_each_step_takes_the_configured_number_of_updates(updates):
+    agent = make_agent("SFR-QL", 120, 3, 3, TransferConfig(warmup_steps=5, updates_per_step=updates), seed=0)
+    agent.start_task(TASK)
+    rng = np.random.default_rng(0)
+    losses = [
+        agent.observe(rng.random(120).astype(np.float32), 0, 0.5, rng.random(120).astype(np.float32), rng.random(3))
+        for _ in range(8)
+    ]
+    assert losses[:4] == [None] * 4 and all(isinstance(loss, float) for loss in losses[4:])
+    adam_steps = {int(s["step"]) for s in agent.optimizer.state_dict()["state"].values()}
+    assert adam_steps == {4 * updates}  # 4 steps past the warm-up, `updates` gradient steps each
+
+
+@pytest.mark.parametrize("algorithm", ["SF-QL", "SFR-QL"])
+def test_a_new_task_network_is_a_copy_or_fresh_as_configured(algorithm):
+    def networks_after_two_tasks(new_network):
+        agent = make_agent(algorithm, 120, 3, 3, TransferConfig(new_network=new_network), seed=0)
+        agent.start_task(TASK)
+        agent.start_task(TASK)
+        return [torch.cat([p.flatten() for p in n.parameters()]) for n in agent.networks]
+
+    first, second = networks_after_two_tasks("copy")
+    torch.testing.assert_close(first, second)
+    first_fresh, second_fresh = networks_after_two_tasks("fresh")
+    torch.testing.assert_close(first_fresh, first)  # the first task's network does not depend on the choice
+    assert not torch.allclose(second_fresh, first)  # new initial weights for the second task
+    with pytest.raises(ValueError, match="new_network"):
+        TransferConfig(new_network="zero").validate()  # type: ignore[arg-type]
