@@ -22,7 +22,7 @@ from ari_twin.learning.evaluation.racer_references import REFERENCES
 from ari_twin.learning.evaluation.statistics import holm_correct, paired_comparison
 from ari_twin.learning.experiments.configs import load_config
 from ari_twin.learning.experiments.plotting import new_axes, save_figure
-from ari_twin.learning.experiments.racer_transfer import RacerTransferConfig, transfer_measures
+from ari_twin.learning.experiments.racer_transfer import RacerTransferConfig, transfer_measures, within_task_returns
 
 SHARED_FIELDS = ("tasks", "steps_per_task", "seed")
 """Config fields that fix the task sequences and episode worlds: both runs must agree on them."""
@@ -81,7 +81,7 @@ def plot_within_task(config: RacerTransferConfig, runs: dict[str, dict[str, np.n
     names = list(dict.fromkeys(name for returns in runs.values() for name in returns))
     for index, (label, returns) in enumerate(runs.items()):
         for name, r in returns.items():
-            y = r.reshape(len(r), config.tasks, episodes)[:, 1:].mean(axis=1)
+            y = within_task_returns(config, r)
             mean, error = y.mean(axis=0), y.std(axis=0, ddof=1) / np.sqrt(len(y))
             colour = f"C{names.index(name)}"
             ax.plot(x, mean, color=colour, ls="-" if index == 0 else "--", label=f"{name} ({label})")

@@ -228,6 +228,13 @@ def reference_returns(config: RacerTransferConfig, returns: dict[str, np.ndarray
     return references
 
 
+def within_task_returns(config: RacerTransferConfig, returns: np.ndarray) -> np.ndarray:
+    """Return per episode of a task (runs, episodes) from (runs, tasks * episodes): the tasks after the first
+    averaged (they start from a transfer), or the only task."""
+    per_task = returns.reshape(len(returns), config.tasks, config.steps_per_task // EPISODE_STEPS)
+    return per_task[:, 1:].mean(axis=1) if config.tasks > 1 else per_task[:, 0]
+
+
 def plot(config: RacerTransferConfig, returns: dict[str, np.ndarray], path: Path) -> None:
     """Left: return per episode over environment steps; right: over the episodes of a task, averaged over the
     tasks after the first (the transfer's jumpstart at episode 1); mean +- standard error over runs; random,
@@ -238,10 +245,9 @@ def plot(config: RacerTransferConfig, returns: dict[str, np.ndarray], path: Path
     for name in shown:
         r = returns[name]
         style = {"ls": "--", "lw": 0.8} if name in REFERENCES else {}
-        per_task = r.reshape(len(r), config.tasks, episodes)
         curves = (
             (over_steps, (np.arange(r.shape[1]) + 1) * EPISODE_STEPS, r),
-            (within_task, np.arange(1, episodes + 1), per_task[:, 1:].mean(axis=1) if config.tasks > 1 else r),
+            (within_task, np.arange(1, episodes + 1), within_task_returns(config, r)),
         )
         for ax, x, y in curves:
             mean = y.mean(axis=0)
