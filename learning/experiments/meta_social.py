@@ -18,8 +18,9 @@ posterior means across test tasks and how well they predict the task (leave-one-
 selection worlds at every curve point and keeps the best point's policy (its test score is "final", the
 last one's "final_last"; the summary compares them).
 Writes per family `results.json` (summary, comparisons, runs), `meta_test.png`, every RBF-PEARL seed's policy
-(`runs/policy_rbf_seed<s>.pt`, not committed), copies the best seed's to `results/checkpoints/` (`--checkpoints`,
-e.g. `nav_rbf_pearl.pt`), and adds the family's verdicts to `results/verdicts.json` (`--verdicts`; both beside `--out`).
+(`runs/policy_rbf_seed<s>.pt`, not committed), copies the best seed's to `--checkpoints` (e.g. `nav_rbf_pearl.pt`)
+and adds the family's verdicts to `--verdicts`. Both default to inside `--out`, so an ablation never touches the
+project's `results/checkpoints/` and `results/verdicts.json`; the project's own run names them.
 """
 
 from __future__ import annotations
@@ -321,13 +322,13 @@ def main() -> None:
     """Command line: run (or resume) every job in parallel processes; write results, plots and verdicts."""
     parser = experiment_parser(__doc__, Path("results/meta_social"), SocialMetaConfig)
     parser.add_argument("--references", type=Path, default=Path("results/headroom/references.json"))
-    parser.add_argument("--verdicts", type=Path, default=None, help="default: OUT/../verdicts.json")
-    parser.add_argument("--checkpoints", type=Path, default=None, help="best policies (default: OUT/../checkpoints)")
+    parser.add_argument("--verdicts", type=Path, default=None, help="default: OUT/verdicts.json")
+    parser.add_argument("--checkpoints", type=Path, default=None, help="best policies (default: OUT/checkpoints)")
     parser.add_argument("--restart", action="store_true", help="run every job again (default: resume)")
     parser.add_argument("--analyse-only", action="store_true", help="summarise the finished jobs; train nothing")
     args, config = parse_config(parser, SocialMetaConfig)
-    args.verdicts = args.verdicts or args.out.parent / "verdicts.json"
-    args.checkpoints = args.checkpoints or args.out.parent / "checkpoints"
+    args.verdicts = args.verdicts or args.out / "verdicts.json"
+    args.checkpoints = args.checkpoints or args.out / "checkpoints"
     meta = config.meta
     references = {
         name: load_references(

@@ -8,9 +8,10 @@ References run on the same tasks and worlds (`learning.evaluation.racer_referenc
 fixed action (straight, left or right), and an oracle told the task. Writes the resolved config, per-episode
 returns, a summary with mean +- standard error, the transfer measures, normalised scores and paired t-tests
 (between the agents, and of each agent against random, the oracle, the best fixed action and the best action
-per task), a plot, and TensorBoard logs. Each finished (agent, run) job is written to `runs/<agent>_run<r>.json`
-at once, and a rerun with the same config resumes from them (`--restart` runs every job again), so a run at
-D6.5's budget (37 tasks, 10 runs) can span sessions.
+per task), a plot, TensorBoard logs, and the verdicts on D6.5's orderings (`--verdicts`, default
+OUT/verdicts.json: an ablation never touches the project's results/verdicts.json unless told). Each finished
+(agent, run) job is written to `runs/<agent>_run<r>.json` at once, and a rerun with the same config resumes
+from them (`--restart` runs every job again), so a run at D6.5's budget (37 tasks, 10 runs) can span sessions.
 """
 
 from __future__ import annotations
@@ -352,11 +353,11 @@ def analyse(config: RacerTransferConfig, out: Path, verdicts: Path) -> dict:
 def main() -> None:
     """Command line: a config file (e.g. a run's saved config.json) and/or flags overriding its fields."""
     parser = experiment_parser(__doc__, Path("results/racer_transfer"), RacerTransferConfig)
-    parser.add_argument("--verdicts", type=Path, default=None, help="default: OUT/../verdicts.json")
+    parser.add_argument("--verdicts", type=Path, default=None, help="default: OUT/verdicts.json")
     parser.add_argument("--analyse-only", action="store_true", help="redo summary, plot and verdicts from returns.json")
     parser.add_argument("--restart", action="store_true", help="run every job again (default: resume from runs/)")
     args, config = parse_config(parser, RacerTransferConfig)
-    args.verdicts = args.verdicts or args.out.parent / "verdicts.json"
+    args.verdicts = args.verdicts or args.out / "verdicts.json"
     if args.analyse_only:
         summary = analyse(config, args.out, args.verdicts)
     else:

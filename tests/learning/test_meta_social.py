@@ -48,10 +48,10 @@ def _run(module: str, *args: str) -> subprocess.CompletedProcess:
 
 
 def _meta_social(out, *extra: str) -> subprocess.CompletedProcess:
-    """The tiny meta_social run in `out`, with the references and verdicts files of the fixture."""
+    """The tiny meta_social run in `out`, with the references of the fixture; its verdicts and best policies
+    go to `out`/verdicts.json and `out`/checkpoints, the defaults (never the repository's results/)."""
     references = str(out / "headroom" / "references.json")
-    common = ["--config", str(out / "tiny.json"), "--references", references, "--verdicts", str(out / "verdicts.json")]
-    common += ["--checkpoints", str(out / "checkpoints")]
+    common = ["--config", str(out / "tiny.json"), "--references", references]
     return _run("meta_social", *common, "--out", str(out), *extra)
 
 

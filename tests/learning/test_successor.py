@@ -164,7 +164,7 @@ def test_experiment_smoke_in_a_subprocess(tmp_path):
     assert set(summary["transfer_tests"]) == {"jumpstart", "final_return"}
     assert set(summary["transfer_tests"]["jumpstart"]) == {"QL vs SF-QL", "QL vs SFR-QL", "SF-QL vs SFR-QL"}
     assert (tmp_path / "racer" / "returns.png").stat().st_size > 0
-    verdicts = json.loads((tmp_path / "verdicts.json").read_text())  # beside --out, never in the repository
+    verdicts = json.loads((tmp_path / "racer" / "verdicts.json").read_text())  # inside --out unless told
     assert [v["claim"] for v in verdicts] == ["racer: SFR-QL > QL", "racer: QL > SF-QL", "racer: SFR-QL > SF-QL"]
     config = json.loads((tmp_path / "racer" / "config.json").read_text())
     assert config["tasks"] == 2
