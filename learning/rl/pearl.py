@@ -63,6 +63,9 @@ class PEARLConfig:
     """tau: the target critic's step toward the critic per update."""
     reward_scale: float = 5.0
     """Rewards are multiplied by this before the critic sees them."""
+    fixed_alpha: float | None = None
+    """The entropy temperature held fixed (> 0); None: learned toward the entropy -|A| (SAC's automatic
+    temperature). PEARL's code holds it at 1 and sets the trade-off by reward_scale instead."""
     anchor_weight: float = 0.0
     """w of the actor's pull toward the zero action (`SoftActorCritic.policy_improvement_step`); with residual
     actions the zero action is the script's, so w > 0 is behaviour regularisation toward it. 0: PEARL's."""
@@ -89,6 +92,8 @@ class PEARLConfig:
             raise ValueError(
                 "kl_weight, anchor_weight, context_features and reward_decoder_weight must be >= 0, learning_rate > 0"
             )
+        if self.fixed_alpha is not None and not self.fixed_alpha > 0:
+            raise ValueError(f"fixed_alpha must be > 0 or None (learned), got {self.fixed_alpha}")
         if self.reward_decoder_weight and not self.context_features:
             raise ValueError("reward_decoder_weight > 0 needs context_features > 0 (the decoder reads the features)")
         if self.encoder not in ("factors", "regression"):
@@ -202,7 +207,8 @@ class PEARL(SoftActorCritic):
             ),
         )
         self.conditioning, conditioned = task_conditioning(c, self.generator)
-        self._build_actor_critic(observations + conditioned, actions, c.hidden, 1.0, -float(actions))
+        alpha, target_entropy = (1.0, -float(actions)) if c.fixed_alpha is None else (c.fixed_alpha, None)
+        self._build_actor_critic(observations + conditioned, actions, c.hidden, alpha, target_entropy)
         self.reward_decoder: nn.Module | None = None  # (z, features) -> reward, with reward_decoder_weight > 0
         if c.reward_decoder_weight:
             self.reward_decoder = built_with(self.generator, lambda: mlp(c.latent + c.context_features, (64, 64), 1))

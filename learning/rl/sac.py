@@ -106,7 +106,7 @@ def soft_update(target: Sequence[torch.Tensor], source: Sequence[torch.Tensor], 
 
 class SoftActorCritic(ABC):
     """What SAC and PEARL share: a tanh-squashed Gaussian actor, twin critics with a frozen Polyak target,
-    the entropy temperature and its step, and atomic checkpoints of every module and optimiser.
+    the entropy temperature and its step (or a fixed temperature), and atomic checkpoints of every module and optimiser.
 
     Subclasses build their networks with `_build_actor_critic`, create `actor_optimizer`,
     `critic_optimizer` and `alpha_optimizer`, and name themselves in `_identity`. Every random draw
@@ -121,9 +121,10 @@ class SoftActorCritic(ABC):
     alpha_optimizer: torch.optim.Optimizer
 
     def _build_actor_critic(
-        self, inputs: int, actions: int, hidden: tuple[int, ...], initial_alpha: float, target_entropy: float
+        self, inputs: int, actions: int, hidden: tuple[int, ...], initial_alpha: float, target_entropy: float | None
     ) -> None:
-        """Actor and critics on inputs (S,) -> actions (A,), the target a frozen copy; log alpha; no updates yet."""
+        """Actor and critics on inputs (S,) -> actions (A,), the target a frozen copy; log alpha; no updates yet.
+        `target_entropy` None holds the temperature at `initial_alpha` (no temperature steps)."""
         self.actor = built_with(self.generator, lambda: SquashedGaussianActor(inputs, actions, hidden))
         self.critic = built_with(self.generator, lambda: TwinCritic(inputs, actions, hidden))
         self.critic_target = built_with(self.generator, lambda: TwinCritic(inputs, actions, hidden))
@@ -154,10 +155,11 @@ class SoftActorCritic(ABC):
         self.actor_optimizer.zero_grad()
         actor_loss.backward()
         self.actor_optimizer.step()
-        alpha_loss = -(self.log_alpha * (log_prob.detach() + self.target_entropy)).mean()
-        self.alpha_optimizer.zero_grad()
-        alpha_loss.backward()
-        self.alpha_optimizer.step()
+        if self.target_entropy is not None:
+            alpha_loss = -(self.log_alpha * (log_prob.detach() + self.target_entropy)).mean()
+            self.alpha_optimizer.zero_grad()
+            alpha_loss.backward()
+            self.alpha_optimizer.step()
         return actor_loss.item()
 
     def _modules(self) -> dict[str, Any]:

@@ -86,7 +86,21 @@ def test_the_anchor_pulls_the_actions_toward_zero():
     assert sizes[1] < 0.5 * sizes[0]  # same seed, same data: only the anchor differs
 
 
+def test_a_fixed_temperature_stays_fixed_and_a_learned_one_moves():
+    context, batch = _meta_batch(np.random.default_rng(3), 4, 8)
+    alphas = {}
+    for fixed in (None, 0.2):
+        agent = PEARL(2, 2, PEARLConfig(learning_rate=3e-3, fixed_alpha=fixed, **SMALL), seed=0)
+        for _ in range(20):
+            agent.update(context, batch)
+        alphas[fixed] = agent.alpha
+    assert alphas[0.2] == pytest.approx(0.2, rel=1e-6)
+    assert abs(alphas[None] - 1.0) > 1e-3  # the learned temperature starts at 1 and takes Adam steps
+
+
 def test_bad_configs_fail():
+    with pytest.raises(ValueError, match="fixed_alpha"):
+        PEARLConfig(fixed_alpha=0.0).validate()
     with pytest.raises(ValueError, match="anchor_weight"):
         PEARLConfig(anchor_weight=-1.0).validate()
     with pytest.raises(ValueError, match="rbf_units"):
