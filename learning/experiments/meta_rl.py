@@ -285,6 +285,20 @@ def _transitions(obs_size: int, action_size: int, capacity: int) -> ReplayBuffer
     return ReplayBuffer(capacity, shapes)
 
 
+def reference_sac(pearl: PEARLConfig, batch_size: int) -> SACConfig:
+    """The SAC of the references (SAC-200, the oracle): PEARL's network widths, learning rate, discount,
+    Polyak step and temperature (learned, or held at `fixed_alpha`), so a comparison differs only in what it
+    names."""
+    return SACConfig(
+        hidden=pearl.hidden,
+        batch_size=batch_size,
+        learning_rate=pearl.learning_rate,
+        discount=pearl.discount,
+        polyak=pearl.polyak,
+        fixed_alpha=pearl.fixed_alpha,
+    )
+
+
 def sac_200(config: MetaConfig, env: TaskConditionedEnv, tasks: list[Any], seed: int) -> list[list[float]]:
     """D6.5's SAC-200 baseline: per test task k a fresh SAC trained only on `exploration_steps` transitions
     (random actions, on exploration world k, as PEARL explores), with many gradient steps per observation;
@@ -298,7 +312,7 @@ def sac_200(config: MetaConfig, env: TaskConditionedEnv, tasks: list[Any], seed:
     returns = []
     for k, task in enumerate(tasks):
         env.set_task(task)
-        sac_config = SACConfig(hidden=config.pearl.hidden, batch_size=config.batch_size)
+        sac_config = reference_sac(config.pearl, config.batch_size)
         agent = SAC(obs_size, action_size, sac_config, seed=seed)
         buffer = _transitions(obs_size, action_size, config.exploration_steps)
         with kept_generator(env):
@@ -338,7 +352,7 @@ def oracle_train(
     train_inputs = [describe(t).astype(np.float32) for t in train_tasks]
     test_inputs = [describe(t).astype(np.float32) for t in test_tasks]
     size = obs_size + len(train_inputs[0])
-    sac_config = SACConfig(hidden=config.pearl.hidden, batch_size=config.batch_size * config.meta_batch)
+    sac_config = reference_sac(config.pearl, config.batch_size * config.meta_batch)
     agent = SAC(size, action_size, sac_config, seed=seed)
     buffer = _transitions(size, action_size, config.replay_capacity * len(train_tasks))
     scale = action_scale(env)

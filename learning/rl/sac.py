@@ -51,6 +51,8 @@ class SACConfig:
     """The entropy temperature at the start (> 0)."""
     target_entropy: float | None = None
     """The entropy the temperature steers toward, nats; None: minus the action dimension."""
+    fixed_alpha: float | None = None
+    """The entropy temperature held fixed (> 0, no temperature steps); None: learned from initial_alpha."""
 
     def validate(self) -> None:
         """Raise ValueError on out-of-range values."""
@@ -60,6 +62,8 @@ class SACConfig:
             raise ValueError(f"network sizes and batch must be >= 1, got {self.hidden}, {self.batch_size}")
         if not 0 < self.polyak <= 1 or not 0 <= self.discount < 1 or self.learning_rate <= 0:
             raise ValueError("polyak must be in (0, 1], discount in [0, 1), learning_rate > 0")
+        if self.fixed_alpha is not None and (not self.fixed_alpha > 0 or self.target_entropy is not None):
+            raise ValueError(f"fixed_alpha must be > 0 and without a target_entropy, got {self.fixed_alpha}")
 
 
 class SquashedGaussianActor(nn.Module):
@@ -201,8 +205,11 @@ class SAC(SoftActorCritic):
         self.config.validate()
         self.generator = torch.Generator().manual_seed(seed)
         c = self.config
-        target_entropy = -float(actions) if c.target_entropy is None else c.target_entropy
-        self._build_actor_critic(observations, actions, c.hidden, c.initial_alpha, target_entropy)
+        if c.fixed_alpha is not None:
+            alpha, target_entropy = c.fixed_alpha, None
+        else:
+            alpha, target_entropy = c.initial_alpha, -float(actions) if c.target_entropy is None else c.target_entropy
+        self._build_actor_critic(observations, actions, c.hidden, alpha, target_entropy)
         # fused: one kernel per optimiser step instead of one per parameter tensor
         self.actor_optimizer = torch.optim.Adam(self.actor.parameters(), lr=c.learning_rate, fused=True)
         self.critic_optimizer = torch.optim.Adam(self.critic.parameters(), lr=c.learning_rate, fused=True)

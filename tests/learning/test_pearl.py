@@ -236,6 +236,20 @@ def test_oracle_sees_the_task_and_is_scored_on_common_worlds():
     assert [entry[0] for entry in result["curve"]] == [1, 2]
 
 
+def test_the_references_sac_trains_as_pearl_is_configured():
+    from ari_twin.learning.experiments import meta_rl
+    from ari_twin.learning.rl.sac import SAC
+
+    pearl = PEARLConfig(learning_rate=1e-4, discount=0.9, polyak=0.01, fixed_alpha=0.5, **SMALL)
+    sac = meta_rl.reference_sac(pearl, 32)
+    settings = (sac.hidden, sac.batch_size, sac.learning_rate, sac.discount, sac.polyak)
+    assert settings == ((16, 16, 16), 32, 1e-4, 0.9, 0.01)
+    agent = SAC(2, 2, sac, seed=0)
+    agent.update(random_transitions(np.random.default_rng(0), 2, 2, 8))
+    assert agent.alpha == pytest.approx(0.5, rel=1e-6)  # held, as PEARL holds it
+    assert meta_rl.reference_sac(PEARLConfig(), 8).fixed_alpha is None  # learned, as PEARL learns it
+
+
 @pytest.mark.parametrize("encoder", ["factors", "regression"])
 def test_reward_features_join_the_context_and_explain_its_reward(tmp_path, encoder):
     from ari_twin.learning.envs.reward_families import ConvexTask

@@ -55,6 +55,14 @@ def test_temperature_moves_toward_the_target_entropy(target_entropy, direction):
     assert np.all(direction * np.diff([config.initial_alpha, *alphas]) > 0)
 
 
+def test_a_fixed_temperature_takes_no_steps():
+    config = SACConfig(hidden=(32, 32), batch_size=16, fixed_alpha=0.3)
+    agent = SAC(3, 1, config, seed=0)
+    rng = np.random.default_rng(0)
+    alphas = [agent.update(_batch(rng))["alpha"] for _ in range(20)]
+    assert alphas == pytest.approx([0.3] * 20, rel=1e-6)
+
+
 def test_the_global_torch_rng_is_neither_read_nor_changed():
     def run() -> np.ndarray:
         agent = SAC(3, 1, SMALL, seed=4)
@@ -112,6 +120,10 @@ def test_bad_checkpoints_are_clear_errors(tmp_path):
         agent.load(other)
     with pytest.raises(ValueError, match="polyak"):
         SACConfig(polyak=0.0).validate()
+    with pytest.raises(ValueError, match="fixed_alpha"):
+        SACConfig(fixed_alpha=0.0).validate()
+    with pytest.raises(ValueError, match="fixed_alpha"):
+        SACConfig(fixed_alpha=1.0, target_entropy=-1.0).validate()
 
 
 def test_pendulum_experiment_smoke_in_a_subprocess(tmp_path):
