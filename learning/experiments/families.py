@@ -36,6 +36,8 @@ class RewardFamily:
     reward_scale: float
     options: dict[str, Any] = field(default_factory=dict)
     references: str | None = None  # the family whose scripted references this one shares (None: its own)
+    policy_name: str | None = None  # the published policy's file stem, shared by variants with the same tasks,
+    # rewards and worlds (they compete for one file); None: from the family's name
 
     def make_env(self, **options: Any) -> TwinEnv:
         """A fresh environment of this family; `options` override its config fields (e.g. fidelity)."""
@@ -54,9 +56,16 @@ FAMILIES = {
     "gaze-mlp": RewardFamily("gaze", "mlp", 3, 9, 1.0),
     "gaze-mlp-normalised": RewardFamily("gaze", "mlp", 3, 9, 1.0, {"normalised_components": True}),
     "nav-convex": RewardFamily("social-nav", "convex", 5, 5, 5.0),
-    "nav-convex-robot-frame": RewardFamily("social-nav", "convex", 5, 5, 5.0, {"frame": "robot"}),
+    "nav-convex-robot-frame": RewardFamily("social-nav", "convex", 5, 5, 5.0, {"frame": "robot"}, policy_name="nav"),
     "nav-convex-residual": RewardFamily(
-        "social-nav", "convex", 5, 5, 5.0, {"frame": "robot", "residual": True}, references="nav-convex-robot-frame"
+        "social-nav",
+        "convex",
+        5,
+        5,
+        5.0,
+        {"frame": "robot", "residual": True},
+        references="nav-convex-robot-frame",
+        policy_name="nav",
     ),
 }
 
@@ -72,3 +81,10 @@ def reference_family(name: str) -> str:
     """The family whose scripted references (headroom check, `--scripted`) family `name` uses: its own, or
     for a residual family its plain one."""
     return reward_family(name).references or name
+
+
+def published_policy(name: str) -> str:
+    """The file name of family `name`'s published RBF-PEARL policy: nav_rbf_pearl.pt for every navigation
+    variant (they share tasks, rewards and worlds), gaze_mlp_rbf_pearl.pt for gaze-mlp."""
+    stem = reward_family(name).policy_name or name.removesuffix("-convex").replace("-", "_")
+    return f"{stem}_rbf_pearl.pt"

@@ -288,7 +288,7 @@ def _transitions(obs_size: int, action_size: int, capacity: int) -> ReplayBuffer
 def reference_sac(pearl: PEARLConfig, batch_size: int) -> SACConfig:
     """The SAC of the references (SAC-200, the oracle): PEARL's network widths, learning rate, discount,
     Polyak step and temperature (learned, or held at `fixed_alpha`), so a comparison differs only in what it
-    names."""
+    names. Their critics are SAC's twin Q with Polyak targets, also where PEARL's `value_network` is on."""
     return SACConfig(
         hidden=pearl.hidden,
         batch_size=batch_size,

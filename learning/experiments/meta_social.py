@@ -43,7 +43,7 @@ from ari_twin.learning.evaluation.statistics import holm_correct, normalised_sco
 from ari_twin.learning.evaluation.verdicts import update_verdicts, verdict
 from ari_twin.learning.experiments import meta_rl
 from ari_twin.learning.experiments.entry import exact_command, experiment_parser, parse_config, start_run
-from ari_twin.learning.experiments.families import FAMILIES, RewardFamily, reference_family
+from ari_twin.learning.experiments.families import FAMILIES, RewardFamily, published_policy, reference_family
 from ari_twin.learning.experiments.meta_rl import MetaConfig
 from ari_twin.learning.experiments.plotting import new_axes, save_figure
 from ari_twin.learning.experiments.runner import run_jobs
@@ -181,14 +181,14 @@ def _policy_path(out: Path, name: str, seed: int) -> Path:
 
 def publish_best_policy(out: Path, name: str, returns: dict[int, float], folder: Path) -> Path | None:
     """Copy the RBF-PEARL policy of the seed with the best final return to `folder`/<family>_rbf_pearl.pt
-    (e.g. nav_rbf_pearl.pt) and record its seed and return in `folder`/checkpoints.json. A committed policy
-    whose seed file is no longer here, or of another family (a variant published under the same name), is
-    kept unless a better one is found."""
+    (`families.published_policy`: nav_rbf_pearl.pt for every navigation variant) and record
+    its seed and return in `folder`/checkpoints.json. A committed policy whose seed file is no longer here,
+    or of another family (a variant published under the same name), is kept unless a better one is found."""
     available = {s: r for s, r in returns.items() if _policy_path(out, name, s).is_file()}
     if not available:
         return None
     best = max(available, key=lambda s: available[s])
-    target = folder / f"{name.removesuffix('-convex').replace('-', '_')}_rbf_pearl.pt"
+    target = folder / published_policy(name)
     index_path = folder / "checkpoints.json"
     index = json.loads(index_path.read_text()) if index_path.is_file() else {}
     kept = index.get(target.name)

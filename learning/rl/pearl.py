@@ -9,7 +9,8 @@
 - Actor and twin critic (3 x 300) take (s, z~), with z~ = z (PEARL), an RBF layer's output
   z~_(j,i) = exp(-delta_(j,i) (z_j - c_(j,i))^2), k units per latent dimension (RBF-PEARL, centres
   and scales trainable or fixed), or a linear + ReLU layer with k d outputs (the parameter-matched
-  PEARL baseline of D6.5). The actor sees z detached, as in PEARL.
+  PEARL baseline of D6.5). The actor sees z detached, as in PEARL. The critics bootstrap from their own
+  Polyak copies (SAC v2) or, with `value_network`, from a target state value V as PEARL's code does.
 - Meta-test (D6.5): explore a test task for 200 steps with z drawn from the prior, take z as the
   mean of the posterior means of that context, record one evaluation episode.
 """
@@ -77,6 +78,11 @@ class PEARLConfig:
     each context row's reward from (z, its features) with z drawn from that context's posterior, and
     lambda times its mean squared error joins the critic loss (VariBAD's reward decoder, Zintgraf et al.
     2020), so that z must hold what tells the tasks' rewards apart. 0: PEARL's encoder, trained by the critic."""
+    value_network: bool = False
+    """True: PEARL's critics (SAC v1, Haarnoja et al. 2018a): a state value V(s, z) (same widths) trained toward
+    min Q(s, a~pi) - alpha log pi, and the twin Q toward r + gamma V_target(s'), V_target a Polyak copy of V.
+    False: the twin Q toward their own Polyak copies (SAC v2, Haarnoja et al. 2018b), no V. (With V those
+    copies are still built, so the networks drawn before V are the same either way, but never used.)"""
 
     def validate(self) -> None:
         """Raise ValueError before any training on bad values."""
@@ -212,6 +218,15 @@ class PEARL(SoftActorCritic):
         self.reward_decoder: nn.Module | None = None  # (z, features) -> reward, with reward_decoder_weight > 0
         if c.reward_decoder_weight:
             self.reward_decoder = built_with(self.generator, lambda: mlp(c.latent + c.context_features, (64, 64), 1))
+        self.value: nn.Module | None = None  # V(s, z~) -> (B, 1) and its Polyak copy, with value_network
+        self.value_target: nn.Module | None = None
+        if c.value_network:
+            inputs = observations + conditioned
+            self.value = built_with(self.generator, lambda: mlp(inputs, c.hidden, 1))
+            self.value_target = built_with(self.generator, lambda: mlp(inputs, c.hidden, 1))
+            self.value_target.load_state_dict(self.value.state_dict())
+            self.value_target.requires_grad_(False)
+            self.value_optimizer = torch.optim.Adam(self.value.parameters(), lr=c.learning_rate)
         critic_parameters = [*self.critic.parameters(), *self.encoder.parameters(), *self.conditioning.parameters()]
         if self.reward_decoder is not None:
             critic_parameters += list(self.reward_decoder.parameters())
@@ -257,11 +272,7 @@ class PEARL(SoftActorCritic):
         reward = batch["reward"].reshape(m * b) * c.reward_scale
         done = batch["done"].reshape(m * b)
         alpha = self.log_alpha.exp().detach()
-        with torch.no_grad():
-            target_task = task.detach()
-            next_action, next_log_prob = self.actor(torch.cat([next_obs, target_task], -1), generator=self.generator)
-            q_next = torch.minimum(*self.critic_target(torch.cat([next_obs, target_task], -1), next_action))
-            target = reward + c.discount * (1 - done) * (q_next - alpha * next_log_prob)
+        target = reward + c.discount * (1 - done) * self._next_value(torch.cat([next_obs, task.detach()], -1), alpha)
         q1, q2 = self.critic(torch.cat([obs, task], -1), action)
         critic_loss = nn.functional.mse_loss(q1, target) + nn.functional.mse_loss(q2, target) + c.kl_weight * kl
         extra = {}
@@ -273,10 +284,36 @@ class PEARL(SoftActorCritic):
         critic_loss.backward()
         self.critic_optimizer.step()
 
-        actor_loss = self.policy_improvement_step(torch.cat([obs, task.detach()], -1), c.anchor_weight)
-        soft_update(list(self.critic_target.parameters()), list(self.critic.parameters()), c.polyak)
+        actor_input = torch.cat([obs, task.detach()], -1)
+        if self.value is not None and self.value_target is not None:
+            extra["value_loss"] = self._value_step(self.value, actor_input, alpha)
+            soft_update(list(self.value_target.parameters()), list(self.value.parameters()), c.polyak)
+        else:
+            soft_update(list(self.critic_target.parameters()), list(self.critic.parameters()), c.polyak)
+        actor_loss = self.policy_improvement_step(actor_input, c.anchor_weight)
         self.updates += 1
         return {"critic_loss": critic_loss.item(), "actor_loss": actor_loss, "kl": kl.item(), **extra}
+
+    def _next_value(self, next_input: torch.Tensor, alpha: torch.Tensor) -> torch.Tensor:
+        """The soft value (B,) of next inputs (s', z~) the critics' targets bootstrap from: V_target(s', z~)
+        with value_network, else min Q_target(s', a') - alpha log pi(a' | s', z~), a' ~ pi."""
+        with torch.no_grad():
+            if self.value_target is not None:
+                return self.value_target(next_input)[:, 0]
+            next_action, next_log_prob = self.actor(next_input, generator=self.generator)
+            return torch.minimum(*self.critic_target(next_input, next_action)) - alpha * next_log_prob
+
+    def _value_step(self, value: nn.Module, actor_input: torch.Tensor, alpha: torch.Tensor) -> float:
+        """One step of V(s, z~) toward min Q(s, a) - alpha log pi(a | s, z~), a ~ pi, with the critics just
+        updated (PEARL's order); returns V's mean squared error."""
+        with torch.no_grad():
+            new_action, log_prob = self.actor(actor_input, generator=self.generator)
+            target = torch.minimum(*self.critic(actor_input, new_action)) - alpha * log_prob
+        loss = nn.functional.mse_loss(value(actor_input)[:, 0], target)
+        self.value_optimizer.zero_grad()
+        loss.backward()
+        self.value_optimizer.step()
+        return loss.item()
 
     def _reward_prediction_loss(self, decoder: nn.Module, context: torch.Tensor, z: torch.Tensor) -> torch.Tensor:
         """Mean squared error of `decoder`'s rewards for context rows (M, T, C) given each task's z (M, d)."""
@@ -286,11 +323,14 @@ class PEARL(SoftActorCritic):
         return nn.functional.mse_loss(predicted, reward)
 
     def _modules(self) -> dict[str, Any]:
-        decoder = {} if self.reward_decoder is None else {"reward_decoder": self.reward_decoder}
-        return {"encoder": self.encoder, "conditioning": self.conditioning, **decoder, **super()._modules()}
+        extra: dict[str, Any] = {} if self.reward_decoder is None else {"reward_decoder": self.reward_decoder}
+        if self.value is not None:
+            extra.update(value=self.value, value_target=self.value_target, value_optimizer=self.value_optimizer)
+        return {"encoder": self.encoder, "conditioning": self.conditioning, **extra, **super()._modules()}
 
     def _identity(self) -> tuple[str, list[int]]:
-        return f"PEARL/{self.config.conditioning}", self._shape
+        critics = "/V" if self.config.value_network else ""  # a V checkpoint loads only into a V agent, and back
+        return f"PEARL/{self.config.conditioning}{critics}", self._shape
 
     def save_policy(self, path: Path | str, metadata: dict | None = None) -> Path:
         """Write what acting needs (encoder, task conditioning, actor), the config and `metadata` (e.g. the env)."""

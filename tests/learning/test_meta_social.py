@@ -196,6 +196,29 @@ def test_a_published_policy_of_another_family_is_kept_unless_beaten(tmp_path):
     assert json.loads((folder / "checkpoints.json").read_text())["nav_rbf_pearl.pt"]["family"] == "nav-convex"
 
 
+def test_every_navigation_variant_publishes_to_the_one_navigation_policy(tmp_path):
+    from ari_twin.learning.experiments.families import published_policy
+    from ari_twin.learning.experiments.meta_social import publish_best_policy
+
+    names = {f: published_policy(f) for f in ("nav-convex", "nav-convex-robot-frame", "nav-convex-residual")}
+    assert set(names.values()) == {"nav_rbf_pearl.pt"}
+    assert (
+        published_policy("gaze-mlp") == "gaze_mlp_rbf_pearl.pt"
+        and published_policy("gaze-convex") == "gaze_rbf_pearl.pt"
+    )
+    runs = tmp_path / "nav-convex-residual" / "runs"
+    runs.mkdir(parents=True)
+    (runs / "policy_rbf_seed3.pt").write_bytes(b"residual")
+    folder = tmp_path / "published"
+    folder.mkdir()
+    (folder / "checkpoints.json").write_text(
+        json.dumps({"nav_rbf_pearl.pt": {"family": "nav-convex", "seed": 0, "mean_return": -48.0}})
+    )
+    assert publish_best_policy(tmp_path, "nav-convex-residual", {3: -27.0}, folder) == folder / "nav_rbf_pearl.pt"
+    assert (folder / "nav_rbf_pearl.pt").read_bytes() == b"residual"
+    assert json.loads((folder / "checkpoints.json").read_text())["nav_rbf_pearl.pt"]["family"] == "nav-convex-residual"
+
+
 def test_a_residual_family_shares_its_plain_familys_references_and_takes_no_prior_data():
     import dataclasses
 

@@ -378,3 +378,67 @@ def test_the_regression_encoder_needs_features():
     with pytest.raises(ValueError, match="need reward_features"):
         MetaConfig(pearl=PEARLConfig(encoder="regression")).validate()
     MetaConfig(reward_features=True, pearl=PEARLConfig(encoder="regression")).validate()
+
+
+def _value_agent(**overrides) -> PEARL:
+    """A small PEARL with PEARL's V network."""
+    return PEARL(2, 2, PEARLConfig(value_network=True, learning_rate=3e-3, **SMALL, **overrides), seed=0)
+
+
+def test_with_a_value_network_the_critics_bootstrap_from_the_target_value():
+    agent = _value_agent()
+    last = agent.value_target[-1]
+    with torch.no_grad():
+        last.weight.zero_()
+        last.bias.fill_(2.5)
+    next_input = torch.randn(7, 2 + 5)  # (s', z) of PEARL's conditioning
+    np.testing.assert_allclose(agent._next_value(next_input, torch.tensor(1.0)).numpy(), 2.5)
+
+
+def test_the_target_value_takes_polyak_steps_and_the_target_critics_stay():
+    agent = _value_agent(polyak=0.1)
+    context, batch = _meta_batch(np.random.default_rng(4), 4, 8)
+    target_before = [p.clone() for p in agent.value_target.parameters()]
+    critic_target_before = [p.clone() for p in agent.critic_target.parameters()]
+    losses = agent.update(context, batch)
+    assert np.isfinite(losses["value_loss"])
+    for old, new, source in zip(target_before, agent.value_target.parameters(), agent.value.parameters()):
+        torch.testing.assert_close(new, 0.9 * old + 0.1 * source)
+    assert all(torch.equal(a, b) for a, b in zip(critic_target_before, agent.critic_target.parameters()))
+
+
+def test_the_value_step_regresses_v_on_the_soft_value_of_the_policy():
+    # actor and critics held: V(s, z) must come to E_a~pi[min Q(s, a) - alpha log pi(a | s, z)]
+    agent = _value_agent()
+    context, batch = _meta_batch(np.random.default_rng(5), 4, 8)
+    for _ in range(50):
+        agent.update(context, batch)  # critics and actor away from their initial weights
+    inputs = torch.cat([torch.randn(32, 2), torch.randn(32, 5)], -1)
+    alpha = torch.tensor(0.5)
+    with torch.no_grad():
+        draws = [agent.actor(inputs, generator=agent.generator) for _ in range(2000)]
+        soft_value = torch.stack([torch.minimum(*agent.critic(inputs, a)) - alpha * lp for a, lp in draws]).mean(0)
+    for _ in range(1500):
+        agent._value_step(agent.value, inputs, alpha)
+    with torch.no_grad():
+        residual = agent.value(inputs)[:, 0] - soft_value
+    assert 1 - residual.pow(2).mean() / soft_value.var(unbiased=False) > 0.95  # R^2 of V against the soft value
+
+
+def test_the_value_network_travels_with_a_checkpoint(tmp_path):
+    from ari_twin.base.checkpoint import CheckpointError
+
+    agent = _value_agent()
+    context, batch = _meta_batch(np.random.default_rng(6), 2, 4)
+    agent.update(context, batch)
+    path = agent.save(tmp_path / "pearl_v.pt")
+    restored = PEARL(2, 2, agent.config, seed=9)
+    restored.load(path)
+    for name in ("value", "value_target"):
+        for a, b in zip(getattr(agent, name).parameters(), getattr(restored, name).parameters()):
+            torch.testing.assert_close(a, b)
+    plain = PEARL(2, 2, dataclasses.replace(agent.config, value_network=False), seed=0)
+    with pytest.raises(CheckpointError, match="PEARL/pearl/V"):
+        plain.load(path)
+    with pytest.raises(CheckpointError, match="PEARL/pearl"):
+        agent.load(plain.save(tmp_path / "pearl.pt"))
