@@ -395,6 +395,23 @@ def test_with_a_value_network_the_critics_bootstrap_from_the_target_value():
     np.testing.assert_allclose(agent._next_value(next_input, torch.tensor(1.0)).numpy(), 2.5)
 
 
+def test_with_a_value_network_the_critics_fit_gamma_times_the_target_value():
+    # rewards 0, V_target held at 2.5 (Polyak step ~0): every Q target is gamma * 2.5 = 1.25
+    agent = _value_agent(discount=0.5, polyak=1e-9)
+    last = agent.value_target[-1]
+    with torch.no_grad():
+        last.weight.zero_()
+        last.bias.fill_(2.5)
+    context, batch = _meta_batch(np.random.default_rng(7), 4, 8)
+    batch["reward"] = torch.zeros_like(batch["reward"])
+    for _ in range(1000):
+        agent.update(context, batch)
+    with torch.no_grad():
+        z = agent.conditioning(agent.encoder(context)[0])[:, None, :].expand(4, 8, -1).reshape(32, -1)
+        q1, q2 = agent.critic(torch.cat([batch["obs"].reshape(32, -1), z], -1), batch["action"].reshape(32, -1))
+    np.testing.assert_allclose(torch.stack([q1, q2]).numpy(), 1.25, atol=0.05)
+
+
 def test_the_target_value_takes_polyak_steps_and_the_target_critics_stay():
     agent = _value_agent(polyak=0.1)
     context, batch = _meta_batch(np.random.default_rng(4), 4, 8)
